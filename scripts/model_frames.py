@@ -1,0 +1,20 @@
+"""Snakemake adapter: the model frames on the cohort's mean anthropometrics."""
+
+import json
+
+from elbowsim.model import ModelSettings, compute_frames
+from elbowsim.runlog import log_to
+from elbowsim.sheets import read_participants
+from elbowsim.tables import write_table
+
+snakemake = globals()["snakemake"]
+log = log_to(snakemake.log[0])
+people = read_participants(snakemake.input.participants)
+mass_kg, height_m = float(people["mass_kg"].mean()), float(people["height_m"].mean())
+log.info("model on the cohort mean of %d participants: %.2f kg, %.4f m", len(people), mass_kg, height_m)
+settings = ModelSettings.from_config(snakemake.params.model)
+frames = compute_frames(settings, body_mass_kg=mass_kg, height_m=height_m)
+write_table(frames, snakemake.output.frames)
+with open(snakemake.output.anthropometrics, "w") as fh:
+    json.dump({"n_participants": len(people), "body_mass_kg": mass_kg, "height_m": height_m}, fh, indent=2)
+log.info("wrote %d rows", len(frames))

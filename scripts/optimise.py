@@ -1,0 +1,23 @@
+"""Snakemake adapter: every criterion with every method on the model frames."""
+
+import json
+
+from elbowsim.criteria import criterion_from_config
+from elbowsim.problem import Problem
+from elbowsim.runlog import log_to
+from elbowsim.solvers import solve_all
+from elbowsim.tables import read_table, write_table
+
+snakemake = globals()["snakemake"]
+log = log_to(snakemake.log[0])
+problem = Problem.from_frames(read_table(snakemake.input.frames), muscles=snakemake.params.muscles)
+criteria = [criterion_from_config(entry) for entry in snakemake.params.criteria]
+options = snakemake.params.solvers
+log.info("%d frames x %d muscles; criteria %s; methods %s", problem.n_frames, problem.n_muscles,
+         [c.label for c in criteria], snakemake.params.methods)
+activations = solve_all(problem, criteria, list(snakemake.params.methods), **options)
+write_table(activations, snakemake.output.activations)
+with open(snakemake.output.solver_info, "w") as fh:
+    json.dump(activations.attrs, fh, indent=2, sort_keys=True, default=str)
+for (criterion, method), group in activations.groupby(["criterion", "method"], sort=True):
+    log.info("%s / %s: %s", criterion, method, group.drop_duplicates("time_s")["status"].value_counts().to_dict())

@@ -1,0 +1,34 @@
+"""Snakemake adapter: execute notebooks/report.py with every path and value passed as a parameter."""
+
+from pathlib import Path
+
+from elbowsim.notebook_runner import execute_notebook
+from elbowsim.runlog import log_to
+
+snakemake = globals()["snakemake"]
+log = log_to(snakemake.log[0])
+inputs = {k: str(v) for k, v in snakemake.input.items() if k != "notebook"}
+p = snakemake.params
+parameters = {
+    "inputs": inputs,
+    "cohort": dict(p.cohort),
+    "emg": dict(p.emg),
+    "model": dict(p.model),
+    "criteria": list(p.criteria),
+    "methods": list(p.methods),
+    "solvers": dict(p.solvers),
+    "comparison": dict(p.comparison),
+    "figures": dict(p.figures),
+    "raw_files": list(p.raw_files),
+    "figure_dir": str(Path(p.figure_dir).resolve()),
+}
+root = Path.cwd()
+parameters["inputs"] = {k: str((root / v).resolve()) for k, v in inputs.items()}
+parameters["raw_files"] = [str((root / f).resolve()) for f in p.raw_files]
+parameters["root_dir"] = str(root)
+log.info("executing %s with kernel %s", snakemake.input.notebook, p.kernel)
+execute_notebook(Path(snakemake.input.notebook), Path(snakemake.output.notebook), parameters,
+                 kernel=p.kernel, timeout_s=p.timeout_s, cwd=root)
+for figure in snakemake.output.figures:
+    if not Path(figure).exists():
+        raise SystemExit(f"the report notebook did not write {figure}")

@@ -1,0 +1,110 @@
+# Sheets, wildcard constraints and input functions. No rules here.
+from pathlib import Path
+
+from elbowsim.sheets import SheetError, read_participants, read_trials
+
+wildcard_constraints:
+    cohort=r"[A-Za-z0-9_-]+",
+    participant=r"[A-Za-z0-9_-]+",
+
+
+def cohort_names():
+    return list(config.get("run_cohorts") or config["cohorts"])
+
+
+def cohort_config(cohort):
+    return config["cohorts"][cohort]
+
+
+def _load_sheets():
+    sheets = {}
+    for name in config["cohorts"]:
+        c = cohort_config(name)
+        try:
+            people = read_participants(Path(c["participants"]))
+            trials = read_trials(Path(c["trials"]), Path(c["raw_dir"]), people)
+        except SheetError as error:
+            raise WorkflowError(f"cohort {name!r}: {error}") from None
+        sheets[name] = (people, trials)
+    return sheets
+
+
+SHEETS = _load_sheets()
+
+
+def participants(cohort):
+    people, trials = SHEETS[cohort]
+    # Only participants with at least one trial are processed; the rest are listed in the QC summary.
+    return [p for p in people["participant"] if p in set(trials["participant"])]
+
+
+def participant_trials(cohort, participant):
+    return SHEETS[cohort][1].query("participant == @participant")
+
+
+def participant_raw_files(wildcards):
+    c = cohort_config(wildcards.cohort)
+    rows = participant_trials(wildcards.cohort, wildcards.participant)
+    return sorted(str(Path(c["raw_dir"]) / f) for f in rows["file"])
+
+
+def per_participant(pattern):
+    """Input function: one path per participant of the cohort."""
+
+    def paths(wildcards):
+        return expand(pattern, cohort=wildcards.cohort, participant=participants(wildcards.cohort))
+
+    return paths
+
+
+def emg_params(wildcards):
+    return {"emg": config["emg"], "cohort": cohort_config(wildcards.cohort)}
+
+
+FIGURES = [
+    "fig3_objective_functions",
+    "fig4_predicted_activations",
+    "fig5_prediction_vs_emg",
+    "figS1_kinematics_moment",
+    "figS2_muscle_forces",
+    "figS3_emg_quality",
+    "figS4_metrics_heatmap",
+    "figS5_solver_comparison",
+]
+
+
+def report_inputs(wildcards):
+    r = f"results/{wildcards.cohort}"
+    return {
+        "notebook": "notebooks/report.py",
+        "frames": f"{r}/model/frames.csv",
+        "anthropometrics": f"{r}/model/anthropometrics.json",
+        "activations": f"{r}/optimisation/activations.csv",
+        "solver_info": f"{r}/optimisation/solver_info.json",
+        "summary": f"{r}/emg/summary.csv",
+        "cohort_summary": f"{r}/emg/cohort_summary.csv",
+        "mvc": f"{r}/emg/mvc.csv",
+        "qc": f"{r}/emg/qc.csv",
+        "exclusions": f"{r}/emg/exclusions.csv",
+        "example_envelopes": f"{r}/emg/participants/{participants(wildcards.cohort)[0]}/envelopes.csv",
+        "metrics": f"{r}/comparison/metrics.csv",
+        "criteria_tests": f"{r}/comparison/criteria_tests.csv",
+        "solver_comparison": f"{r}/comparison/solver_comparison.csv",
+        "claims": f"{r}/comparison/claims.csv",
+    }
+
+
+def all_targets():
+    targets = []
+    for cohort in cohort_names():
+        targets += [
+            f"results/{cohort}/emg/summary.csv",
+            f"results/{cohort}/emg/qc.csv",
+            f"results/{cohort}/model/frames.csv",
+            f"results/{cohort}/optimisation/activations.csv",
+            f"results/{cohort}/comparison/metrics.csv",
+            f"report/{cohort}/index.html",
+        ]
+        targets += expand("results/{cohort}/emg/participants/{participant}/usable.ok",
+                          cohort=cohort, participant=participants(cohort))
+    return targets

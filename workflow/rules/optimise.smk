@@ -1,0 +1,20 @@
+# Static optimisation: every configured criterion with every configured method.
+
+
+rule optimise:
+    input:
+        frames="results/{cohort}/model/frames.csv",
+    output:
+        activations="results/{cohort}/optimisation/activations.csv",
+        solver_info="results/{cohort}/optimisation/solver_info.json",
+    params:
+        criteria=config["criteria"],
+        methods=config["methods"],
+        solvers=config.get("solvers", {}),
+        muscles=config["model"]["active_muscles"],
+    log:
+        "logs/{cohort}/optimisation/optimise.log",
+    benchmark:
+        "results/{cohort}/benchmarks/optimise.tsv"
+    script:
+        "../../scripts/optimise.py"

@@ -1,0 +1,45 @@
+# The report: a papermill-executed notebook (figures + tables), rendered to HTML without code.
+
+rule report_notebook:
+    input:
+        unpack(report_inputs),
+    output:
+        notebook="results/{cohort}/report/report.ipynb",
+        figures=[
+            report(
+                f"results/{{cohort}}/figures/{name}.png",
+                caption=f"../report/{name}.rst",
+                category="Figures",
+            )
+            for name in FIGURES
+        ],
+    params:
+        cohort=lambda wc: {"name": wc.cohort, **cohort_config(wc.cohort)},
+        emg=config["emg"],
+        model=config["model"],
+        criteria=config["criteria"],
+        methods=config["methods"],
+        solvers=config.get("solvers", {}),
+        comparison=config.get("comparison", {}),
+        figures=config.get("figures", {}),
+        kernel=config["report"]["kernel"],
+        timeout_s=config["report"]["execution_timeout_s"],
+        raw_files=lambda wc: sorted(
+            str(Path(cohort_config(wc.cohort)["raw_dir"]) / f) for f in SHEETS[wc.cohort][1]["file"]
+        ),
+        figure_dir=lambda wc: f"results/{wc.cohort}/figures",
+    log:
+        "logs/{cohort}/report/notebook.log",
+    script:
+        "../../scripts/run_notebook.py"
+
+
+rule report_html:
+    input:
+        notebook="results/{cohort}/report/report.ipynb",
+    output:
+        html="report/{cohort}/index.html",
+    log:
+        "logs/{cohort}/report/html.log",
+    script:
+        "../../scripts/render_html.py"
