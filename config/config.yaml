@@ -1,6 +1,9 @@
 # elbowsim configuration. Every key is documented in config/README.md; the schema in
 # workflow/schemas/config.schema.yaml gives types, ranges and defaults.
 
+# Cohorts the default target builds (empty: all). Scenarios in config/scenarios/ add cohorts or change values.
+run_cohorts: [demo]
+
 # Cohorts: one entry per cohort. Adding a cohort = a folder in data/raw/, its two sheets, one block here.
 cohorts:
   demo:

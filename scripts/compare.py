@@ -1,22 +1,36 @@
 """Snakemake adapter: metrics, repeated-measures tests, solver comparison and the paper's claims."""
 
-from elbowsim.comparison import comparison_metrics, criteria_tests, paper_claims, solver_comparison
+from elbowsim.comparison import (
+    claims_by_solver,
+    comparison_metrics,
+    criteria_tests,
+    paper_claims,
+    solver_comparison,
+)
 from elbowsim.runlog import log_to
 from elbowsim.tables import read_table, write_table
 
 snakemake = globals()["snakemake"]
 log = log_to(snakemake.log[0])
 options = snakemake.params.comparison
+claim_options = dict(options["claims"])
+claim_options["mid_range_s"] = tuple(claim_options["mid_range_s"])
+curve_options = {"delay_s": snakemake.params.delay_s, "lag_search_s": options["lag_search_s"],
+                 "onset_threshold": options["onset_threshold"]}
 activations = read_table(snakemake.input.activations)
 summary = read_table(snakemake.input.summary)
 cohort_summary = read_table(snakemake.input.cohort_summary)
-metrics = comparison_metrics(activations, summary, cohort_summary, method=options["method"],
-                             delay_s=snakemake.params.delay_s, lag_search_s=options["lag_search_s"],
-                             onset_threshold=options["onset_threshold"])
+metrics = comparison_metrics(activations, summary, cohort_summary, method=options["method"], **curve_options)
 write_table(metrics, snakemake.output.metrics)
 write_table(criteria_tests(metrics, method=options["repeated_measures"], alpha=options["alpha"]),
             snakemake.output.criteria_tests)
 write_table(solver_comparison(activations), snakemake.output.solver_comparison)
-claims = paper_claims(activations, cohort_summary, metrics, method=options["method"])
+cohort_metrics = metrics[metrics["level"] == "cohort"]
+claims = paper_claims(activations, cohort_summary, cohort_metrics, method=options["method"], **claim_options)
 write_table(claims, snakemake.output.claims)
+if "slsqp" in set(activations["method"]):
+    by_solver = claims_by_solver(activations, cohort_summary, **curve_options, **claim_options)
+else:
+    by_solver = claims.iloc[0:0]
+write_table(by_solver, snakemake.output.claims_by_solver)
 log.info("claims: %s", claims[["claim", "holds"]].to_dict("records"))

@@ -15,7 +15,8 @@ log = log_to(snakemake.log[0])
 participant = snakemake.wildcards.participant
 raw_dir = Path(snakemake.params.raw_dir)
 trials = read_trials(Path(snakemake.input.trials), raw_dir).query("participant == @participant")
-settings = EmgSettings.from_config(snakemake.params.settings["emg"], snakemake.params.settings["cohort"])
+settings = EmgSettings.from_config(snakemake.params.settings["emg"], snakemake.params.settings["cohort"],
+                                 cohort_name=snakemake.wildcards.cohort)
 model_time_s = np.linspace(0.0, snakemake.params.duration_s, snakemake.params.n_frames)
 log.info("participant %s: %d trial files", participant, len(trials))
 outcome = process_participant_outcome(participant, trials, raw_dir, settings, model_time_s)

@@ -57,6 +57,11 @@ def per_participant(pattern):
     return paths
 
 
+def geometry_table_input(wildcards):
+    geometry = config["model"]["geometry"]
+    return [geometry["table"]] if geometry["source"] == "table" else []
+
+
 def emg_params(wildcards):
     return {"emg": config["emg"], "cohort": cohort_config(wildcards.cohort)}
 
@@ -69,8 +74,7 @@ FIGURES = [
     "figS2_muscle_forces",
     "figS3_emg_quality",
     "figS4_metrics_heatmap",
-    "figS5_solver_comparison",
-]
+] + (["figS5_solver_comparison"] if "slsqp" in config["methods"] else [])
 
 
 def report_inputs(wildcards):
@@ -91,6 +95,7 @@ def report_inputs(wildcards):
         "criteria_tests": f"{r}/comparison/criteria_tests.csv",
         "solver_comparison": f"{r}/comparison/solver_comparison.csv",
         "claims": f"{r}/comparison/claims.csv",
+        "claims_by_solver": f"{r}/comparison/claims_by_solver.csv",
     }
 
 

@@ -11,6 +11,7 @@ rule compare:
         criteria_tests="results/{cohort}/comparison/criteria_tests.csv",
         solver_comparison="results/{cohort}/comparison/solver_comparison.csv",
         claims="results/{cohort}/comparison/claims.csv",
+        claims_by_solver="results/{cohort}/comparison/claims_by_solver.csv",
     params:
         comparison=config.get("comparison", {}),
         delay_s=lambda wc: cohort_config(wc.cohort)["emg_delay_s"],

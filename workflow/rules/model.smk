@@ -4,6 +4,7 @@
 rule model_frames:
     input:
         participants=lambda wc: cohort_config(wc.cohort)["participants"],
+        geometry=geometry_table_input,
     output:
         frames="results/{cohort}/model/frames.csv",
         anthropometrics="results/{cohort}/model/anthropometrics.json",

@@ -115,12 +115,14 @@ properties:
           com_fraction: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.682}
           gyration_fraction: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.827}
           hand_load_kg: {type: number, minimum: 0, default: 0.0}
+          hand_load_lever_fraction: {type: number, exclusiveMinimum: 0, maximum: 2, default: 1.0, description: lever of the hand load / forearm length}
       geometry:
         type: object
         additionalProperties: false
         properties:
           source: {type: string, enum: [pigeon, table], default: pigeon}
           table: {type: [string, "null"], default: null}
+          table_tolerance_m: {type: number, exclusiveMinimum: 0, default: 0.002, description: allowed mismatch between the table's lengths and the integral of its moment arms}
       force_velocity:
         type: object
         additionalProperties: false
@@ -128,6 +130,10 @@ properties:
           c: {type: number, exclusiveMinimum: 0, default: 4.0}
           v0_L0_per_s: {type: number, exclusiveMinimum: 0, default: 10.0}
           eccentric: {type: string, enum: [continuous, cadova_printed], default: continuous}
+          eccentric_max: {type: number, exclusiveMinimum: 1, default: 1.8, description: asymptote of the continuous eccentric branch}
+          eccentric_curvature: {type: number, exclusiveMinimum: 0, default: 7.56, description: shape factor of the continuous eccentric branch}
+          cadova_a_prime_over_F0: {type: number, default: -0.284, description: printed Cadova 2014 a'/F0}
+          cadova_b_prime_m_s: {type: number, exclusiveMinimum: 0, default: 0.01151, description: printed Cadova 2014 b' (m/s)}
       active_muscles:
         type: array
         items: {type: string}
@@ -185,6 +191,20 @@ properties:
       repeated_measures: {type: string, enum: [friedman, mixedlm], default: friedman}
       alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05}
       method: {type: string, enum: [global, cvxpy, slsqp], default: global}
+      claims:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          mid_range_s:
+            type: array
+            items: {type: number, minimum: 0}
+            minItems: 2
+            maxItems: 2
+            default: [0.5, 1.5]
+            description: the cycle's mid-range (s) for claims C2 and C4
+          little_threshold: {type: number, exclusiveMinimum: 0, default: 0.05, description: "C1: J1 and J2 differ little when the largest activation difference is below this"}
+          silent_threshold: {type: number, exclusiveMinimum: 0, default: 0.01, description: "C3: a muscle is silent when its peak activation is below this"}
   figures:
     type: object
     additionalProperties: false

@@ -1,0 +1,175 @@
+"""The ``elbowsim`` console command: argparse subcommands that other modules can add to.
+
+Add a subcommand with ``add_subcommand(name, help, configure, run)``: ``configure`` receives the
+subcommand's ``argparse.ArgumentParser`` to declare its options, ``run`` receives the parsed
+namespace and returns the exit status. Registration must happen before ``build_parser()`` runs
+(register at import time in this module, or import the registering module in
+``_register_builtin_subcommands``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from elbowsim import __version__
+
+
+@dataclass(frozen=True)
+class Subcommand:
+    help: str
+    configure: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
+
+
+SUBCOMMANDS: dict[str, Subcommand] = {}
+
+
+def add_subcommand(
+    name: str,
+    help: str,
+    configure: Callable[[argparse.ArgumentParser], None],
+    run: Callable[[argparse.Namespace], int],
+) -> None:
+    """Register ``elbowsim NAME``; a name may be registered once."""
+    if name in SUBCOMMANDS:
+        raise ValueError(f"elbowsim subcommand {name!r} is already registered")
+    SUBCOMMANDS[name] = Subcommand(help=help, configure=configure, run=run)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The top-level parser with every registered subcommand."""
+    _register_builtin_subcommands()
+    parser = argparse.ArgumentParser(
+        prog="elbowsim",
+        description="Shimmer3 EMG versus static-optimisation predictions of elbow muscle load sharing.",
+    )
+    parser.add_argument("--version", action="version", version=f"elbowsim {__version__}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for name, command in SUBCOMMANDS.items():
+        child = sub.add_parser(name, help=command.help, description=command.help)
+        command.configure(child)
+        child.set_defaults(_run=command.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point of the ``elbowsim`` console script; returns the exit status."""
+    parser = build_parser()
+    args = parser.parse_args(list(argv) if argv is not None else None)
+    return int(args._run(args))
+
+
+# ---------------------------------------------------------------------------------------------
+# elbowsim inspect
+
+
+def _configure_inspect(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("files", nargs="+", metavar="FILE", help="Shimmer CSV exports (.csv or .csv.gz)")
+    parser.add_argument("--json", action="store_true", help="print one JSON list instead of text blocks")
+    parser.add_argument(
+        "--gain",
+        type=float,
+        default=None,
+        help="ExG gain to convert UNCAL counts to mV (1, 2, 3, 4, 6, 8 or 12)",
+    )
+    parser.add_argument(
+        "--rate", type=float, default=None, metavar="HZ", help="refuse files not sampled at this rate"
+    )
+    parser.add_argument(
+        "--require",
+        action="append",
+        default=[],
+        metavar="CHANNEL",
+        help="a channel stem the file must have (e.g. EMG_CH1_24BIT); repeat for several",
+    )
+
+
+_MAX_GAPS_SHOWN = 10
+
+
+def format_report(report: dict[str, Any]) -> str:
+    """The human-readable block ``elbowsim inspect`` prints for one describe() report."""
+    status = "OK" if report["ok"] else "UNUSABLE"
+    lines = [f"{report['file']}: {status}"]
+
+    def row(label: str, text: str) -> None:
+        lines.append(f"  {label:<14} {text}")
+
+    if report["variant"] is not None:
+        row(
+            "variant",
+            f"{report['variant']} ({report['delimiter']}-delimited; timestamps {report['timestamp_column']})",
+        )
+        row("device", report["device"] or "(no device prefix)")
+    if report["ok"]:
+        rate = report["sampling_rate_hz"]
+        row("sampling rate", f"{rate:.6g} Hz (32768/{round(32768 / rate)})")
+        row("samples", f"{report['n_samples']} ({report['duration_s']:.3f} s)")
+        row("start time", report["start_time"] or "unknown (the clock counts from power-on)")
+    for i, channel in enumerate(report["channels"]):
+        kind = "CAL" if channel["calibrated"] else "UNCAL"
+        row("channels" if i == 0 else "", f"{channel['name']:<24} {channel['unit']:<10} {kind}")
+    if report["ok"]:
+        gaps = report["gaps"]
+        if not gaps:
+            row("gaps", "none")
+        for i, gap in enumerate(gaps[:_MAX_GAPS_SHOWN]):
+            row(
+                "gaps" if i == 0 else "",
+                f"after sample {gap['after_sample']} (t = {gap['time_s']:.3f} s): "
+                f"{gap['missing_samples']} missing sample(s)",
+            )
+        if len(gaps) > _MAX_GAPS_SHOWN:
+            row("", f"... and {len(gaps) - _MAX_GAPS_SHOWN} more")
+    for i, warning in enumerate(report["warnings"]):
+        row("warnings" if i == 0 else "", warning)
+    if report["problems"]:
+        for i, problem in enumerate(report["problems"]):
+            row("problems" if i == 0 else "", problem)
+    else:
+        row("problems", "none")
+    return "\n".join(lines)
+
+
+def _run_inspect(args: argparse.Namespace) -> int:
+    from elbowsim.shimmer import describe
+
+    reports = [
+        describe(f, gain=args.gain, required_channels=tuple(args.require), expected_rate_hz=args.rate)
+        for f in args.files
+    ]
+    if args.json:
+        json.dump(reports, sys.stdout, indent=2)
+        sys.stdout.write("\n")
+    else:
+        sys.stdout.write("\n\n".join(format_report(r) for r in reports) + "\n")
+    return 0 if all(r["ok"] for r in reports) else 1
+
+
+def _register_builtin_subcommands() -> None:
+    if "inspect" not in SUBCOMMANDS:
+        add_subcommand(
+            "inspect",
+            "check Shimmer exports before adding them to a cohort: format, device, channels, rate, gaps, problems",
+            _configure_inspect,
+            _run_inspect,
+        )
+    # elbowsim simulate-demo (owned by src/elbowsim/demo.py)
+    if "simulate-demo" not in SUBCOMMANDS:
+        from elbowsim import demo
+
+        add_subcommand(
+            "simulate-demo",
+            "write the SYNTHETIC demo cohort (Shimmer3 exports + ground truth) from a seed",
+            demo.add_arguments,
+            demo.run,
+        )
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

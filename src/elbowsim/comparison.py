@@ -1,0 +1,705 @@
+"""Predicted activations against EMG: curve metrics, repeated-measures tests, solver check, paper claims.
+
+Conventions used throughout (see docs/comparison.md):
+
+- ``predicted`` is a model activation curve, ``observed`` the EMG envelope normalised to MVC, both on the
+  same uniform time grid (the 201 model frames over one 2-s cycle).
+- EMG *leads* force by the electromechanical delay, so the EMG is shifted *later* by ``delay_s`` before
+  the delayed metrics: ``observed_delayed(t) = observed(t - delay_s)``, compared where ``t - delay_s``
+  lies on the grid.
+- ``lag_s`` is the shift applied to the EMG (positive = EMG moved later, i.e. EMG leads the prediction)
+  that maximises the Pearson correlation of the overlapping samples within ``+/- lag_search_s``.
+- Frames whose optimisation status is not ``optimal`` carry no trusted activation: they become NaN and
+  every metric uses only samples where both curves are finite (``n_samples`` says how many).
+"""
+
+from __future__ import annotations
+
+import re
+import warnings
+from collections.abc import Iterable, Mapping, Sequence
+from itertools import combinations
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+J1 = "sum_squared_activation"
+OPTIMAL_STATUS = "optimal"
+# Curves whose range is below this are constant: correlation and onset are undefined (NaN), not noise.
+FLAT_RANGE = 1e-9
+REPEATED_MEASURES = ("friedman", "mixedlm")
+Z_975 = stats.norm.ppf(0.975)
+
+ACTIVATION_COLUMNS = ("criterion", "method", "time_s", "muscle", "activation", "force_N", "moment_Nm",
+                      "status", "objective")
+SUMMARY_COLUMNS = ("participant", "time_s", "muscle", "mean")
+COHORT_COLUMNS = ("time_s", "muscle", "mean")
+
+
+# ----------------------------------------------------------------------------------------- validation
+
+def validate_comparison_config(section: Mapping[str, Any]) -> dict[str, Any]:
+    """Check the ``comparison`` config section; return it with the validated values.
+
+    Keys: ``lag_search_s`` (> 0), ``onset_threshold`` (0 < x < 1), ``repeated_measures``
+    (friedman | mixedlm), ``alpha`` (0 < x < 1).
+    """
+    if not isinstance(section, Mapping):
+        raise ValueError(f"comparison: must be a mapping of settings, got {type(section).__name__}")
+    out: dict[str, Any] = {}
+    for key in ("lag_search_s", "onset_threshold", "repeated_measures", "alpha"):
+        if key not in section:
+            raise ValueError(f"comparison.{key}: missing; add it to the comparison section of config/config.yaml")
+    out["lag_search_s"] = _positive(section["lag_search_s"], "comparison.lag_search_s", allow_zero=True)
+    out["onset_threshold"] = _fraction(section["onset_threshold"], "comparison.onset_threshold")
+    out["alpha"] = _fraction(section["alpha"], "comparison.alpha")
+    rm = section["repeated_measures"]
+    if rm not in REPEATED_MEASURES:
+        raise ValueError(f"comparison.repeated_measures: must be one of {list(REPEATED_MEASURES)}, got {rm!r}")
+    out["repeated_measures"] = rm
+    return out
+
+
+def _number(value: Any, key: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ValueError(f"{key}: must be a number, got {value!r}")
+    value = float(value)
+    if not np.isfinite(value):
+        raise ValueError(f"{key}: must be finite, got {value}")
+    return value
+
+
+def _positive(value: Any, key: str, *, allow_zero: bool = False) -> float:
+    value = _number(value, key)
+    if value < 0 or (value == 0 and not allow_zero):
+        raise ValueError(f"{key}: must be {'>= 0' if allow_zero else '> 0'}, got {value:g}")
+    return value
+
+
+def _fraction(value: Any, key: str) -> float:
+    value = _number(value, key)
+    if not 0 < value < 1:
+        raise ValueError(f"{key}: must be between 0 and 1 (exclusive), got {value:g}")
+    return value
+
+
+def _require_columns(table: pd.DataFrame, columns: Iterable[str], name: str) -> None:
+    if not isinstance(table, pd.DataFrame):
+        raise TypeError(f"{name}: expected a pandas DataFrame, got {type(table).__name__}")
+    missing = [c for c in columns if c not in table.columns]
+    if missing:
+        raise ValueError(f"{name} table lacks columns {missing}; it has {list(table.columns)}. "
+                         "Re-run the stage that writes it.")
+
+
+# ------------------------------------------------------------------------------------- curve metrics
+
+def _pearson(x: np.ndarray, y: np.ndarray) -> float:
+    if len(x) < 3 or np.ptp(x) < FLAT_RANGE or np.ptp(y) < FLAT_RANGE:
+        return float("nan")
+    dx, dy = x - x.mean(), y - y.mean()
+    return float(np.clip(np.sum(dx * dy) / np.sqrt(np.sum(dx * dx) * np.sum(dy * dy)), -1.0, 1.0))
+
+
+def _pearson_p(r: float, n: int) -> float:
+    """Two-sided p of H0 rho = 0 from the t statistic with n - 2 df (samples taken as independent)."""
+    if not np.isfinite(r) or n < 3:
+        return float("nan")
+    if abs(r) == 1.0:
+        return 0.0
+    t = r * np.sqrt((n - 2) / (1.0 - r * r))
+    return float(2.0 * stats.t.sf(abs(t), n - 2))
+
+
+def _fisher_ci(r: float, n: int) -> tuple[float, float]:
+    if not np.isfinite(r) or n < 4:
+        return float("nan"), float("nan")
+    with np.errstate(divide="ignore"):  # r = +/-1 maps to z = +/-inf and back to a CI of (r, r)
+        z, half = np.arctanh(r), Z_975 / np.sqrt(n - 3)
+    return float(np.tanh(z - half)), float(np.tanh(z + half))
+
+
+def _uniform_step(time_s: np.ndarray) -> float:
+    steps = np.diff(time_s)
+    if len(steps) == 0 or np.any(steps <= 0):
+        raise ValueError("time_s must be strictly increasing with at least two samples")
+    dt = float(np.median(steps))
+    if np.max(np.abs(steps - dt)) > 1e-6 * dt:
+        raise ValueError(f"time_s must be uniformly spaced (steps range {steps.min():g}-{steps.max():g} s); "
+                         "resample both curves onto the model's frame grid first")
+    return dt
+
+
+def _onset_offset(x: np.ndarray, t: np.ndarray, fraction: float) -> tuple[float, float]:
+    """First up-crossing and last down-crossing of min + fraction (max - min), linearly interpolated.
+
+    A curve already above the level at the first (last) sample has its onset (offset) at that sample.
+    """
+    ok = np.isfinite(x)
+    x, t = x[ok], t[ok]
+    if len(x) < 2 or np.ptp(x) < FLAT_RANGE:
+        return float("nan"), float("nan")
+    level = x.min() + fraction * (x.max() - x.min())
+    above = np.flatnonzero(x >= level)
+    i0, i1 = above[0], above[-1]
+    if i0 == 0:
+        onset = t[0]
+    else:
+        onset = t[i0 - 1] + (level - x[i0 - 1]) / (x[i0] - x[i0 - 1]) * (t[i0] - t[i0 - 1])
+    if i1 == len(x) - 1:
+        offset = t[-1]
+    else:
+        offset = t[i1] + (x[i1] - level) / (x[i1] - x[i1 + 1]) * (t[i1 + 1] - t[i1])
+    return float(onset), float(offset)
+
+
+def _sprague_geers(computed: np.ndarray, measured: np.ndarray, t: np.ndarray) -> tuple[float, float, float]:
+    """Sprague & Geers (2004) magnitude, phase and combined errors; integrals by the trapezoid rule."""
+    psi_mm = np.trapezoid(measured * measured, t)
+    psi_cc = np.trapezoid(computed * computed, t)
+    psi_mc = np.trapezoid(measured * computed, t)
+    magnitude = float(np.sqrt(psi_cc / psi_mm) - 1.0) if psi_mm > 0 else float("nan")
+    if psi_mm > 0 and psi_cc > 0:
+        phase = float(np.arccos(np.clip(psi_mc / np.sqrt(psi_mm * psi_cc), -1.0, 1.0)) / np.pi)
+    else:
+        phase = float("nan")
+    return magnitude, phase, float(np.hypot(magnitude, phase))
+
+
+def _shift_later(values: np.ndarray, time_s: np.ndarray, shift_s: float) -> np.ndarray:
+    """values(t - shift_s) by linear interpolation; NaN where t - shift_s falls before the first sample."""
+    source_t = time_s - shift_s
+    out = np.interp(source_t, time_s, values)
+    out[source_t < time_s[0] - 1e-12] = np.nan
+    return out
+
+
+def compare_curves(predicted: np.ndarray, observed: np.ndarray, time_s: np.ndarray, *, delay_s: float,
+                   lag_search_s: float, onset_threshold: float) -> dict[str, float]:
+    """All agreement metrics between one predicted activation curve and one EMG curve.
+
+    Returns a dict with: ``n_samples``, ``rmse``, ``pearson_r``, ``r_ci_low``, ``r_ci_high`` (Fisher z,
+    95 %), ``p_value`` (two-sided, t with n - 2 df), ``delay_s``, ``n_samples_delayed``, ``rmse_delayed``,
+    ``pearson_r_delayed`` (EMG shifted later by ``delay_s``), ``lag_s`` and ``r_at_lag`` (shift of the EMG,
+    positive = later, maximising r within +/- ``lag_search_s``; ties go to the smallest |lag|),
+    ``sg_magnitude``, ``sg_phase``, ``sg_combined`` (Sprague-Geers, EMG as the measurement),
+    ``onset_*_s``/``offset_*_s`` for predicted and observed and their ``*_difference_s``
+    (predicted - observed; positive = prediction later).
+    """
+    p = np.asarray(predicted, dtype=float)
+    o = np.asarray(observed, dtype=float)
+    t = np.asarray(time_s, dtype=float)
+    if p.ndim != 1 or o.shape != p.shape or t.shape != p.shape:
+        raise ValueError(f"predicted, observed and time_s must be 1-D of equal length, got shapes "
+                         f"{p.shape}, {o.shape}, {t.shape}")
+    if not np.all(np.isfinite(t)):
+        raise ValueError("time_s contains NaN or inf")
+    dt = _uniform_step(t)
+    delay_s = _positive(delay_s, "delay_s (cohorts.<name>.emg_delay_s)", allow_zero=True)
+    lag_search_s = _positive(lag_search_s, "lag_search_s (comparison.lag_search_s)", allow_zero=True)
+    onset_threshold = _fraction(onset_threshold, "onset_threshold (comparison.onset_threshold)")
+    if delay_s > t[-1] - t[0]:
+        raise ValueError(f"delay_s = {delay_s:g} s exceeds the curve duration {t[-1] - t[0]:g} s")
+
+    out: dict[str, float] = {}
+    ok = np.isfinite(p) & np.isfinite(o)
+    n = int(ok.sum())
+    out["n_samples"] = n
+    out["rmse"] = float(np.sqrt(np.mean((p[ok] - o[ok]) ** 2))) if n else float("nan")
+    r = _pearson(p[ok], o[ok])
+    out["pearson_r"] = r
+    out["r_ci_low"], out["r_ci_high"] = _fisher_ci(r, n)
+    out["p_value"] = _pearson_p(r, n)
+
+    o_delayed = _shift_later(o, t, delay_s)
+    ok_d = np.isfinite(p) & np.isfinite(o_delayed)
+    out["delay_s"] = delay_s
+    out["n_samples_delayed"] = int(ok_d.sum())
+    out["rmse_delayed"] = float(np.sqrt(np.mean((p[ok_d] - o_delayed[ok_d]) ** 2))) if ok_d.any() else float("nan")
+    out["pearson_r_delayed"] = _pearson(p[ok_d], o_delayed[ok_d])
+
+    max_shift = int(np.floor(lag_search_s / dt + 1e-9))
+    best_lag, best_r = float("nan"), -np.inf
+    for shift in sorted(range(-max_shift, max_shift + 1), key=lambda s: (abs(s), s)):
+        # EMG moved later by `shift` samples: pair p[i] with o[i - shift].
+        if shift >= 0:
+            pp, oo = p[shift:], o[: len(o) - shift]
+        else:
+            pp, oo = p[: len(p) + shift], o[-shift:]
+        keep = np.isfinite(pp) & np.isfinite(oo)
+        r_s = _pearson(pp[keep], oo[keep])
+        if np.isfinite(r_s) and r_s > best_r + 1e-12:
+            best_lag, best_r = shift * dt, r_s
+    out["lag_s"] = best_lag
+    out["r_at_lag"] = best_r if np.isfinite(best_lag) else float("nan")
+
+    if n >= 2:
+        out["sg_magnitude"], out["sg_phase"], out["sg_combined"] = _sprague_geers(p[ok], o[ok], t[ok])
+    else:
+        out["sg_magnitude"] = out["sg_phase"] = out["sg_combined"] = float("nan")
+
+    on_p, off_p = _onset_offset(p, t, onset_threshold)
+    on_o, off_o = _onset_offset(o, t, onset_threshold)
+    out.update(onset_predicted_s=on_p, onset_observed_s=on_o, onset_difference_s=on_p - on_o,
+               offset_predicted_s=off_p, offset_observed_s=off_o, offset_difference_s=off_p - off_o)
+    return out
+
+
+# --------------------------------------------------------------------------------- tables of metrics
+
+def criterion_order(names: Iterable[str]) -> list[str]:
+    """J1 first, then Hill-Langmuir criteria by k, then anything else alphabetically."""
+    def key(name: str) -> tuple[int, float, str]:
+        if name == J1:
+            return (0, 0.0, name)
+        m = re.fullmatch(r"hill_langmuir_k(\d+(?:\.\d+)?)(.*)", name)
+        if m:
+            return (1, float(m.group(1)), m.group(2))
+        return (2, 0.0, name)
+    return sorted(dict.fromkeys(names), key=key)
+
+
+def hill_criterion(k: int) -> str:
+    """The criterion name the optimisation stage writes for J2 with Hill coefficient k."""
+    return f"hill_langmuir_k{k}"
+
+
+def predicted_activation_table(activations: pd.DataFrame, *, method: str, criterion: str) -> pd.DataFrame:
+    """Wide table time_s x muscle of one criterion's activations; non-optimal frames are NaN."""
+    sel = activations[(activations["method"] == method) & (activations["criterion"] == criterion)]
+    if sel.empty:
+        raise ValueError(f"activations table has no rows for method {method!r} and criterion {criterion!r} "
+                         f"(methods {sorted(activations['method'].unique())}, criteria "
+                         f"{sorted(activations['criterion'].unique())}); check config methods and criteria")
+    if sel.duplicated(["time_s", "muscle"]).any():
+        raise ValueError(f"activations table has duplicate (time_s, muscle) rows for {method}/{criterion}")
+    values = sel["activation"].astype(float).where(sel["status"] == OPTIMAL_STATUS)
+    return sel.assign(activation=values).pivot(index="time_s", columns="muscle", values="activation").sort_index()
+
+
+def _emg_wide(table: pd.DataFrame, name: str) -> pd.DataFrame:
+    if table.duplicated(["time_s", "muscle"]).any():
+        raise ValueError(f"{name} table has duplicate (time_s, muscle) rows")
+    return table.pivot(index="time_s", columns="muscle", values="mean").sort_index()
+
+
+def _check_same_times(model_t: np.ndarray, emg_t: np.ndarray, name: str) -> None:
+    if len(model_t) != len(emg_t) or not np.allclose(model_t, emg_t, rtol=0, atol=1e-9):
+        raise ValueError(f"{name} table time_s ({len(emg_t)} points, {emg_t[0]:g}-{emg_t[-1]:g} s) differs from "
+                         f"the model frames ({len(model_t)} points, {model_t[0]:g}-{model_t[-1]:g} s); the EMG "
+                         "summary must be resampled onto the model's frame times (model.n_frames, "
+                         "model.motion.duration_s)")
+
+
+def comparison_metrics(activations: pd.DataFrame, summary: pd.DataFrame | None, cohort_summary: pd.DataFrame,
+                       *, method: str = "global", delay_s: float, lag_search_s: float,
+                       onset_threshold: float) -> pd.DataFrame:
+    """Metrics of every criterion x muscle on the cohort mean EMG and on each participant's mean EMG.
+
+    Columns: ``level`` (cohort | participant), ``participant`` ("all" for the cohort), ``muscle``,
+    ``criterion``, ``method`` and every key of :func:`compare_curves`. Muscles compared are those present
+    in both the activations and the EMG; ``summary=None`` gives the cohort rows only.
+    """
+    _require_columns(activations, ACTIVATION_COLUMNS, "activations")
+    _require_columns(cohort_summary, COHORT_COLUMNS, "cohort summary")
+    if summary is not None:
+        _require_columns(summary, SUMMARY_COLUMNS, "EMG summary")
+    criteria = criterion_order(activations.loc[activations["method"] == method, "criterion"].unique())
+    if not criteria:
+        raise ValueError(f"activations table has no rows for method {method!r}; it has methods "
+                         f"{sorted(activations['method'].unique())}")
+    emg_sets: list[tuple[str, str, pd.DataFrame]] = [("cohort", "all", _emg_wide(cohort_summary, "cohort summary"))]
+    if summary is not None:
+        for pid, part in summary.groupby("participant", sort=True):
+            emg_sets.append(("participant", str(pid), _emg_wide(part, f"EMG summary (participant {pid})")))
+
+    rows = []
+    for criterion in criteria:
+        pred = predicted_activation_table(activations, method=method, criterion=criterion)
+        t = pred.index.to_numpy(dtype=float)
+        for level, pid, emg in emg_sets:
+            _check_same_times(t, emg.index.to_numpy(dtype=float),
+                              "cohort summary" if level == "cohort" else f"EMG summary (participant {pid})")
+            for muscle in [m for m in pred.columns if m in emg.columns]:
+                metrics = compare_curves(pred[muscle].to_numpy(), emg[muscle].to_numpy(dtype=float), t,
+                                         delay_s=delay_s, lag_search_s=lag_search_s,
+                                         onset_threshold=onset_threshold)
+                rows.append({"level": level, "participant": pid, "muscle": muscle, "criterion": criterion,
+                             "method": method, **metrics})
+    if not rows:
+        raise ValueError("no muscle is present in both the activations and the EMG tables; check the "
+                         "muscle names in model.active_muscles and cohorts.<name>.channel_map")
+    return pd.DataFrame(rows)
+
+
+# -------------------------------------------------------------------------------- repeated measures
+
+def holm_adjust(p_values: Sequence[float]) -> np.ndarray:
+    """Holm (1979) step-down adjusted p-values; NaN entries stay NaN and do not count in m."""
+    p = np.asarray(p_values, dtype=float)
+    out = np.full(p.shape, np.nan)
+    idx = np.flatnonzero(np.isfinite(p))
+    m = len(idx)
+    if m == 0:
+        return out
+    order = idx[np.argsort(p[idx], kind="stable")]
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (m - rank) * p[i]))
+        out[i] = running
+    return out
+
+
+def _complete_cases(part: pd.DataFrame, metric: str, criteria: list[str]) -> tuple[pd.DataFrame, list[str]]:
+    """Participants x criteria; a criterion undefined for everyone (e.g. r of a silent muscle) is dropped
+    rather than every participant, then participants missing any remaining criterion are dropped."""
+    wide = part.pivot_table(index="participant", columns="criterion", values=metric, aggfunc="first",
+                            dropna=False)
+    wide = wide.reindex(columns=criteria)
+    undefined = [c for c in criteria if wide[c].isna().all()]
+    return wide.drop(columns=undefined).dropna(axis=0, how="any"), undefined
+
+
+def _friedman_rows(wide: pd.DataFrame, alpha: float) -> list[dict[str, Any]]:
+    criteria = list(wide.columns)
+    n, k = wide.shape
+    rows: list[dict[str, Any]] = []
+    base = {"n_participants": n}
+    if n < 3 or k < 2:
+        rows.append({**base, "test": "friedman", "criterion_a": "", "criterion_b": "", "statistic": np.nan,
+                     "df": k - 1, "p_value": np.nan, "p_holm": np.nan, "significant": False, "estimate": np.nan,
+                     "note": f"needs >= 3 participants with complete data and >= 2 criteria (have {n}, {k})"})
+        return rows
+    if k == 2:
+        chi2, p, note = np.nan, np.nan, "Friedman needs >= 3 criteria; see the Wilcoxon row"
+    else:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            chi2, p = stats.friedmanchisquare(*(wide[c].to_numpy() for c in criteria))
+        note = "" if np.isfinite(chi2) else "all criteria tied within every participant"
+    rows.append({**base, "test": "friedman", "criterion_a": "", "criterion_b": "", "statistic": float(chi2),
+                 "df": k - 1, "p_value": float(p), "p_holm": float(p), "significant": bool(p < alpha),
+                 "estimate": np.nan, "note": note})
+    pairs = []
+    for a, b in combinations(criteria, 2):
+        diff = wide[b].to_numpy() - wide[a].to_numpy()
+        if np.all(diff == 0):
+            stat, pw, pnote = 0.0, 1.0, "identical in every participant"
+        else:
+            res = stats.wilcoxon(wide[b].to_numpy(), wide[a].to_numpy())
+            stat, pw, pnote = float(res.statistic), float(res.pvalue), ""
+        pairs.append({**base, "test": "wilcoxon", "criterion_a": a, "criterion_b": b, "statistic": stat,
+                      "df": np.nan, "p_value": pw, "estimate": float(np.median(diff)), "note": pnote})
+    adjusted = holm_adjust([r["p_value"] for r in pairs])
+    for r, padj in zip(pairs, adjusted, strict=True):
+        r["p_holm"] = float(padj)
+        r["significant"] = bool(padj < alpha)
+    return rows + pairs
+
+
+def _mixedlm_rows(wide: pd.DataFrame, alpha: float) -> list[dict[str, Any]]:
+    import statsmodels.api as sm
+
+    criteria = list(wide.columns)
+    n, k = wide.shape
+    base = {"n_participants": n}
+    if n < 3 or k < 2:
+        return [{**base, "test": "mixedlm_lrt", "criterion_a": "", "criterion_b": "", "statistic": np.nan,
+                 "df": k - 1, "p_value": np.nan, "p_holm": np.nan, "significant": False, "estimate": np.nan,
+                 "note": f"needs >= 3 participants with complete data and >= 2 criteria (have {n}, {k})"}]
+    long = wide.stack().rename("value").reset_index()
+    endog = long["value"].to_numpy(dtype=float)
+    groups = long["participant"].astype(str).to_numpy()
+    # Treatment coding against the first criterion (J1 when present): coefficient = mean difference.
+    dummies = np.column_stack([(long["criterion"] == c).to_numpy(dtype=float) for c in criteria[1:]])
+    exog_full = np.column_stack([np.ones(len(long)), dummies])
+    exog_null = np.ones((len(long), 1))
+    notes: list[str] = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        # ML (not REML) so the two fits' likelihoods are comparable in the likelihood-ratio test.
+        full = sm.MixedLM(endog, exog_full, groups=groups).fit(reml=False)
+        null = sm.MixedLM(endog, exog_null, groups=groups).fit(reml=False)
+    notes = sorted({type(w.message).__name__ for w in caught if issubclass(w.category, Warning)})
+    note = ("warnings: " + ", ".join(notes)) if notes else ""
+    if not (full.converged and null.converged):
+        note = (note + "; " if note else "") + "fit did not converge"
+    lr = max(0.0, 2.0 * (full.llf - null.llf))
+    p_lr = float(stats.chi2.sf(lr, k - 1))
+    rows: list[dict[str, Any]] = [{**base, "test": "mixedlm_lrt", "criterion_a": "", "criterion_b": "",
+                                   "statistic": float(lr), "df": k - 1, "p_value": p_lr, "p_holm": p_lr,
+                                   "significant": bool(p_lr < alpha), "estimate": np.nan, "note": note}]
+    params, bse, pvals = np.asarray(full.params), np.asarray(full.bse), np.asarray(full.pvalues)
+    coef_rows = []
+    for j, c in enumerate(criteria[1:], start=1):
+        coef_rows.append({**base, "test": "mixedlm", "criterion_a": criteria[0], "criterion_b": c,
+                          "statistic": float(params[j] / bse[j]), "df": np.nan, "p_value": float(pvals[j]),
+                          "estimate": float(params[j]), "note": note})
+    adjusted = holm_adjust([r["p_value"] for r in coef_rows])
+    for r, padj in zip(coef_rows, adjusted, strict=True):
+        r["p_holm"] = float(padj)
+        r["significant"] = bool(padj < alpha)
+    return rows + coef_rows
+
+
+def criteria_tests(metrics: pd.DataFrame, *, method: str = "friedman",
+                   metric_columns: Sequence[str] = ("rmse", "pearson_r"), alpha: float = 0.05) -> pd.DataFrame:
+    """Do the criteria differ across participants? One block per solver method, muscle and metric.
+
+    Uses the ``level == "participant"`` rows of :func:`comparison_metrics` and only participants with a
+    finite value under every criterion. ``method="friedman"``: a ``friedman`` row (chi2, df = k - 1) and
+    one ``wilcoxon`` signed-rank row per criterion pair (``estimate`` = median of b - a, ``p_holm``
+    Holm-adjusted within the block). ``method="mixedlm"``: a ``mixedlm_lrt`` row (likelihood ratio of
+    metric ~ criterion against metric ~ 1, both with a random intercept per participant, ML fits) and
+    one ``mixedlm`` row per criterion against the first (``estimate`` = fixed-effect difference b - a,
+    ``statistic`` = z, ``p_holm`` Holm-adjusted). ``significant`` compares ``p_holm`` with ``alpha``.
+    """
+    if method not in REPEATED_MEASURES:
+        raise ValueError(f"comparison.repeated_measures: must be one of {list(REPEATED_MEASURES)}, got {method!r}")
+    alpha = _fraction(alpha, "comparison.alpha")
+    _require_columns(metrics, ("level", "participant", "muscle", "criterion", *metric_columns), "metrics")
+    part = metrics[metrics["level"] == "participant"]
+    if part.empty:
+        raise ValueError("metrics table has no level == 'participant' rows; compute comparison_metrics with "
+                         "the per-participant EMG summary")
+    if "method" not in part.columns:
+        part = part.assign(method="")
+    run = _friedman_rows if method == "friedman" else _mixedlm_rows
+    blocks = []
+    for (solver, muscle), sub in part.groupby(["method", "muscle"], sort=True):
+        criteria = criterion_order(sub["criterion"].unique())
+        for metric in metric_columns:
+            wide, undefined = _complete_cases(sub, metric, criteria)
+            for row in run(wide, alpha):
+                if undefined:
+                    left_out = f"left out (undefined for every participant): {', '.join(undefined)}"
+                    row["note"] = f"{row['note']}; {left_out}" if row["note"] else left_out
+                blocks.append({"method": solver, "muscle": muscle, "metric": metric, **row})
+    columns = ["method", "muscle", "metric", "test", "criterion_a", "criterion_b", "n_participants",
+               "statistic", "df", "p_value", "p_holm", "significant", "estimate", "note"]
+    return pd.DataFrame(blocks, columns=columns)
+
+
+# -------------------------------------------------------------------------------- solver comparison
+
+def _per_frame(table: pd.DataFrame) -> pd.DataFrame:
+    """One row per frame: objective, status (optimal only if every muscle row says so), certified gap."""
+    g = table.groupby("time_s")
+    frame = pd.DataFrame({"objective": g["objective"].first().astype(float),
+                          "optimal": g["status"].agg(lambda s: bool((s == OPTIMAL_STATUS).all()))})
+    if "certified_gap" in table.columns:
+        frame["certified_gap"] = g["certified_gap"].first().astype(float)
+    return frame
+
+
+def solver_comparison(activations: pd.DataFrame, *, activation_tol: float = 1e-4,
+                      objective_tol: float = 1e-9) -> pd.DataFrame:
+    """Per criterion: how often the paper's SLSQP differs from the certified global optimum.
+
+    Frames compared are those where the global solve is optimal. A frame differs when SLSQP is not
+    optimal there, or some muscle's activation differs by more than ``activation_tol``, or the SLSQP
+    objective exceeds the global one by more than ``objective_tol``. The objective gap is
+    slsqp - global on frames where both are optimal.
+    """
+    _require_columns(activations, ACTIVATION_COLUMNS, "activations")
+    methods = set(activations["method"].unique())
+    if not {"global", "slsqp"} <= methods:
+        raise ValueError(f"activations table must hold both methods 'global' and 'slsqp' for the solver "
+                         f"comparison, it has {sorted(methods)}; set methods: [global, slsqp] in config")
+    rows = []
+    for criterion in criterion_order(activations["criterion"].unique()):
+        sub = activations[activations["criterion"] == criterion]
+        g, s = sub[sub["method"] == "global"], sub[sub["method"] == "slsqp"]
+        if g.empty or s.empty:
+            raise ValueError(f"criterion {criterion!r} lacks {'global' if g.empty else 'slsqp'} rows in the "
+                             "activations table")
+        ga = g.pivot(index="time_s", columns="muscle", values="activation").sort_index()
+        sa = s.pivot(index="time_s", columns="muscle", values="activation").reindex_like(ga)
+        gf = _per_frame(g)
+        sf = _per_frame(s).reindex(gf.index)
+        compared = gf["optimal"].to_numpy(dtype=bool)
+        slsqp_ok = sf["optimal"].eq(True).to_numpy(dtype=bool)  # frames SLSQP never wrote count as failed
+        both = compared & slsqp_ok
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            da = np.nanmax(np.abs(sa.to_numpy(dtype=float) - ga.to_numpy(dtype=float)), axis=1)
+        gap = sf["objective"].to_numpy(dtype=float) - gf["objective"].to_numpy(dtype=float)
+        differs = compared & (~slsqp_ok | (da > activation_tol) | (gap > objective_tol))
+        n_compared = int(compared.sum())
+        gaps = gap[both]
+        rows.append({
+            "criterion": criterion,
+            "n_frames": len(gf.index),
+            "n_frames_compared": n_compared,
+            "n_global_not_optimal": int((~compared).sum()),
+            "n_slsqp_not_optimal": int((compared & ~slsqp_ok).sum()),
+            "n_frames_differ": int(differs.sum()),
+            "share_differ": float(differs.sum() / n_compared) if n_compared else float("nan"),
+            "max_activation_difference": float(np.max(da[both])) if both.any() else float("nan"),
+            "median_objective_gap": float(np.median(gaps)) if len(gaps) else float("nan"),
+            "max_objective_gap": float(np.max(gaps)) if len(gaps) else float("nan"),
+            "max_certified_gap": (float(gf.loc[gf["optimal"], "certified_gap"].max())
+                                  if "certified_gap" in gf.columns and compared.any() else float("nan")),
+        })
+    return pd.DataFrame(rows)
+
+
+# ---------------------------------------------------------------------------------------- claims
+
+CLAIM_STATEMENTS = {
+    "C1": "J1 and J2 differ little",
+    "C2": "k = 4 gives the lowest biceps, the highest brachioradialis and the most co-activation",
+    "C3": "k = 1 gives the highest biceps and a silent brachioradialis",
+    "C4": "k = 4 fits EMG best in mid-range and the triceps deviates most",
+}
+
+
+def coactivation_index(activations: pd.DataFrame, *, method: str, criterion: str) -> float:
+    """Mean over optimal frames of the Falconer & Winter (1985) index 2 M_antagonist / (M_ag + M_antag).
+
+    Per frame, M_ag is the summed moment (``moment_Nm``) of the muscles acting in the direction of the
+    net muscle moment and M_antag the summed magnitude of those acting against it; 0 = no antagonist
+    activity, 1 = equal and opposite. Frames with no muscle moment are left out.
+    """
+    sel = activations[(activations["method"] == method) & (activations["criterion"] == criterion)]
+    sel = sel[sel.groupby("time_s")["status"].transform(lambda s: (s == OPTIMAL_STATUS).all())]
+    moments = sel.pivot(index="time_s", columns="muscle", values="moment_Nm").to_numpy(dtype=float)
+    positive = np.where(moments > 0, moments, 0.0).sum(axis=1)
+    negative = np.where(moments < 0, -moments, 0.0).sum(axis=1)
+    total = positive + negative
+    keep = total > 0
+    if not keep.any():
+        return float("nan")
+    return float(np.mean(2.0 * np.minimum(positive, negative)[keep] / total[keep]))
+
+
+def _require_criteria(activations: pd.DataFrame, method: str, names: Iterable[str], claim: str) -> None:
+    have = set(activations.loc[activations["method"] == method, "criterion"])
+    missing = [n for n in names if n not in have]
+    if missing:
+        raise ValueError(f"claim {claim} needs criteria {missing} (method {method!r}) in the activations table; "
+                         "add them to the criteria list in config/config.yaml")
+
+
+def _require_muscles(table: pd.DataFrame, names: Iterable[str], claim: str) -> None:
+    missing = [n for n in names if n not in set(table.columns)]
+    if missing:
+        raise ValueError(f"claim {claim} needs muscles {missing}; add them to model.active_muscles")
+
+
+def paper_claims(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metrics: pd.DataFrame, *,
+                 method: str = "global", mid_range_s: tuple[float, float] = (0.5, 1.5),
+                 little_threshold: float = 0.05, silent_threshold: float = 0.01) -> pd.DataFrame:
+    """The paper's claims C1-C4, each measured on the data (definitions in docs/comparison.md).
+
+    Columns: ``claim``, ``statement``, ``quantity`` (what was measured), ``value`` (the numbers, as text),
+    ``holds`` (bool), ``method``. ``metrics`` are the cohort rows of :func:`comparison_metrics` for this
+    ``method``; mean activations are over optimal frames of the whole cycle.
+    """
+    _require_columns(activations, ACTIVATION_COLUMNS, "activations")
+    _require_columns(cohort_summary, COHORT_COLUMNS, "cohort summary")
+    _require_columns(metrics, ("level", "muscle", "criterion", "rmse"), "metrics")
+    lo, hi = (_number(v, "mid_range_s") for v in mid_range_s)
+    if not lo < hi:
+        raise ValueError(f"mid_range_s must be (start, end) with start < end, got {mid_range_s}")
+    little_threshold = _positive(little_threshold, "little_threshold")
+    silent_threshold = _positive(silent_threshold, "silent_threshold")
+    ks = (1, 2, 3, 4)
+    hill = [hill_criterion(k) for k in ks]
+    _require_criteria(activations, method, [J1, *hill], "C1-C4")
+    pred = {c: predicted_activation_table(activations, method=method, criterion=c) for c in [J1, *hill]}
+    for c in pred:
+        _require_muscles(pred[c], ("biceps", "brachioradialis", "triceps"), "C2-C4")
+    mean_act = {c: pred[c].mean(axis=0, skipna=True) for c in pred}
+    rows = []
+
+    # C1: largest activation difference between J1 and each J2,k, over frames and muscles.
+    diffs = {k: float(np.nanmax(np.abs(pred[hill_criterion(k)].to_numpy() - pred[J1].to_numpy()))) for k in ks}
+    c1 = max(diffs.values())
+    rows.append({"claim": "C1", "quantity": f"max over k = 1..4, muscles and frames of |a_J1 - a_J2,k|; holds if "
+                 f"<= {little_threshold:g}",
+                 "value": f"{c1:.4f} (" + ", ".join(f"k{k} {v:.4f}" for k, v in diffs.items()) + ")",
+                 "holds": bool(c1 <= little_threshold)})
+
+    # C2: among k = 1..4, k = 4 has the lowest mean biceps, highest mean brachioradialis and highest CI.
+    biceps = {k: float(mean_act[hill_criterion(k)]["biceps"]) for k in ks}
+    brachio = {k: float(mean_act[hill_criterion(k)]["brachioradialis"]) for k in ks}
+    coact = {k: coactivation_index(activations, method=method, criterion=hill_criterion(k)) for k in ks}
+    holds2 = (min(biceps, key=biceps.get) == 4 and max(brachio, key=brachio.get) == 4
+              and max(coact, key=coact.get) == 4)
+    rows.append({"claim": "C2", "quantity": "among k = 1..4: cycle-mean biceps activation (lowest?), cycle-mean "
+                 "brachioradialis activation (highest?), mean Falconer-Winter co-activation index (highest?)",
+                 "value": "biceps " + _fmt(biceps) + "; brachioradialis " + _fmt(brachio) + "; CI " + _fmt(coact),
+                 "holds": bool(holds2)})
+
+    # C3: among k = 1..4, k = 1 has the highest mean biceps; its brachioradialis never exceeds the threshold.
+    brachio_peak = float(np.nanmax(pred[hill_criterion(1)]["brachioradialis"].to_numpy()))
+    holds3 = max(biceps, key=biceps.get) == 1 and brachio_peak <= silent_threshold
+    rows.append({"claim": "C3", "quantity": "among k = 1..4: cycle-mean biceps activation (highest?); peak "
+                 f"brachioradialis activation at k = 1 (silent if <= {silent_threshold:g})",
+                 "value": "biceps " + _fmt(biceps) + f"; brachioradialis peak k1 {brachio_peak:.4f}",
+                 "holds": bool(holds3)})
+
+    # C4: mid-range RMSE (mean over muscles) lowest for k = 4 among all criteria; triceps worst at k = 4.
+    emg = _emg_wide(cohort_summary, "cohort summary")
+    mid = {}
+    for c, table in pred.items():
+        t = table.index.to_numpy(dtype=float)
+        _check_same_times(t, emg.index.to_numpy(dtype=float), "cohort summary")
+        window = (t >= lo - 1e-12) & (t <= hi + 1e-12)
+        muscles = [m for m in table.columns if m in emg.columns]
+        per_muscle = [np.sqrt(np.nanmean((table[m].to_numpy()[window] - emg[m].to_numpy(dtype=float)[window]) ** 2))
+                      for m in muscles]
+        mid[c] = float(np.mean(per_muscle))
+    cohort_rows = metrics[(metrics["level"] == "cohort") & (metrics["criterion"] == hill_criterion(4))]
+    if "method" in metrics.columns:
+        cohort_rows = cohort_rows[cohort_rows["method"] == method]
+    if cohort_rows.empty or "triceps" not in set(cohort_rows["muscle"]):
+        raise ValueError(f"metrics table lacks cohort rows for criterion {hill_criterion(4)!r}, method "
+                         f"{method!r} and muscle 'triceps'; compute comparison_metrics for that method")
+    rmse_k4 = cohort_rows.set_index("muscle")["rmse"].astype(float)
+    holds4 = min(mid, key=mid.get) == hill_criterion(4) and rmse_k4.idxmax() == "triceps"
+    rows.append({"claim": "C4", "quantity": f"mean over muscles of RMSE vs cohort-mean EMG for {lo:g} <= t <= "
+                 f"{hi:g} s (lowest for k = 4 among all criteria?); full-cycle cohort RMSE per muscle at k = 4 "
+                 "(largest for triceps?)",
+                 "value": "mid-range RMSE " + ", ".join(f"{_short(c)} {v:.4f}" for c, v in mid.items())
+                 + "; k4 RMSE " + ", ".join(f"{m} {v:.4f}" for m, v in rmse_k4.items()),
+                 "holds": bool(holds4)})
+
+    table = pd.DataFrame(rows)
+    table.insert(1, "statement", table["claim"].map(CLAIM_STATEMENTS))
+    table["method"] = method
+    return table[["claim", "statement", "quantity", "value", "holds", "method"]]
+
+
+def _fmt(values: Mapping[int, float]) -> str:
+    return ", ".join(f"k{k} {v:.4f}" for k, v in values.items())
+
+
+def _short(criterion: str) -> str:
+    if criterion == J1:
+        return "J1"
+    m = re.fullmatch(r"hill_langmuir_k(\d+)", criterion)
+    return f"k{m.group(1)}" if m else criterion
+
+
+def claims_by_solver(activations: pd.DataFrame, cohort_summary: pd.DataFrame, *, delay_s: float,
+                     lag_search_s: float, onset_threshold: float, **claim_options: Any) -> pd.DataFrame:
+    """The claims evaluated on the global optimum and on SLSQP's solutions: does any conclusion change?
+
+    Columns: ``claim``, ``statement``, ``quantity``, ``value_global``, ``holds_global``, ``value_slsqp``,
+    ``holds_slsqp``, ``conclusion_changes``. ``claim_options`` go to :func:`paper_claims`.
+    """
+    per_method = {}
+    for m in ("global", "slsqp"):
+        metrics = comparison_metrics(activations, None, cohort_summary, method=m, delay_s=delay_s,
+                                     lag_search_s=lag_search_s, onset_threshold=onset_threshold)
+        per_method[m] = paper_claims(activations, cohort_summary, metrics, method=m, **claim_options)
+    g, s = per_method["global"], per_method["slsqp"]
+    out = g[["claim", "statement", "quantity"]].copy()
+    out["value_global"], out["holds_global"] = g["value"], g["holds"]
+    out["value_slsqp"], out["holds_slsqp"] = s["value"].to_numpy(), s["holds"].to_numpy()
+    out["conclusion_changes"] = out["holds_global"] != out["holds_slsqp"]
+    return out

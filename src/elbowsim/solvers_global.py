@@ -1,0 +1,630 @@
+"""Certified global optima of separable criteria under one moment constraint, vectorised across frames.
+
+Every frame is: minimise ``sum_i f_i(a_i)`` subject to ``sum_i c_i a_i = b`` and ``l <= a <= u``.
+
+* Power-law criteria ``sum a_i^p`` (p > 1, J1 is p = 2) are strictly convex: the KKT conditions give
+  ``a_i = clip((lambda c_i / p)^(1/(p-1)), l_i, u_i)``; the multiplier is found exactly by locating the
+  breakpoint segment and solving the closed form on it. The certificate is the Lagrangian duality gap.
+* Min-max activation is a linear program solved in closed form on its breakpoints.
+* Sigmoid criteria ``sum g(y_i)``, ``y_i = u_i a_i + v_i`` with one inflection (Hill-Langmuir, both forms)
+  are solved by enumerating every KKT point. A local minimum has at most one free muscle on the concave
+  side of the inflection (two would give a direction of negative curvature inside the constraint plane);
+  every other muscle is at a bound or a free "responder" on the convex side, where ``g'(y_i) = lambda w_i``
+  has the unique solution ``y = phi(lambda w_i)``. Each pattern (responder / lower / upper / concave-free,
+  per muscle) is a one-dimensional root problem whose residual is the sum of a nondecreasing and a
+  nonincreasing function, so interval bisection isolates every root with a proof. Lower bounds on the cost
+  of every surviving interval give the certificate ``certified_gap = best - min(lower bounds)``.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+# A muscle whose active capacity is below this fraction of its maximum isometric force cannot help:
+# its activation is reported as 0 and flagged (model.md: never an arbitrary number).
+ZERO_CAPACITY_FRACTION = 1e-9
+# Candidates whose costs differ by less than this (relative) are treated as ties.
+TIE_TOLERANCE = 1e-12
+# Frames whose right-hand side lies within this (relative) distance outside the reachable moment range
+# are treated as feasible (rounding); anything further is infeasible.
+FEASIBILITY_TOLERANCE = 1e-12
+
+
+@dataclass(frozen=True)
+class FrameArrays:
+    """One static-optimisation problem, frames x muscles, with zero-capacity muscles already fixed at 0."""
+
+    coef: np.ndarray  # r A, Nm per unit activation (0 for fixed muscles)
+    rhs: np.ndarray  # M - sum r P, Nm
+    lower: np.ndarray
+    upper: np.ndarray
+    active_capacity_N: np.ndarray
+    passive_force_N: np.ndarray
+    max_isometric_force_N: np.ndarray  # (muscles,)
+    fixed: np.ndarray  # bool, zero active capacity
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.coef.shape  # type: ignore[return-value]
+
+    def take(self, rows: np.ndarray) -> FrameArrays:
+        return FrameArrays(self.coef[rows], self.rhs[rows], self.lower[rows], self.upper[rows],
+                           self.active_capacity_N[rows], self.passive_force_N[rows],
+                           self.max_isometric_force_N, self.fixed[rows])
+
+    def moment_scale(self) -> np.ndarray:
+        """A per-frame size of the moments involved, for relative tolerances (Nm)."""
+        reach = np.abs(self.coef) * np.maximum(np.abs(self.lower), np.abs(self.upper))
+        return np.maximum(np.abs(self.rhs), reach.sum(axis=1)) + 1e-300
+
+
+@dataclass(frozen=True)
+class GlobalSolution:
+    activation: np.ndarray  # frames x muscles
+    certified_gap: np.ndarray  # per frame, objective - proven lower bound (>= 0)
+
+
+def moment_range(frames: FrameArrays) -> tuple[np.ndarray, np.ndarray]:
+    """The smallest and largest moment the active forces can give in each frame (Nm)."""
+    lo = frames.coef * frames.lower
+    hi = frames.coef * frames.upper
+    return np.minimum(lo, hi).sum(axis=1), np.maximum(lo, hi).sum(axis=1)
+
+
+def shortfall_Nm(frames: FrameArrays) -> np.ndarray:
+    """How far each frame's required moment lies outside the reachable range (0 when feasible)."""
+    smin, smax = moment_range(frames)
+    short = np.maximum(np.maximum(frames.rhs - smax, smin - frames.rhs), 0.0)
+    return np.where(short <= FEASIBILITY_TOLERANCE * frames.moment_scale(), 0.0, short)
+
+
+def polish_constraint(a: np.ndarray, frames: FrameArrays, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Re-solve one muscle per row from the constraint so that sum c a = b holds to rounding.
+
+    Returns the polished activations and whether the row is feasible (slack stays within its bounds).
+    """
+    rows = np.arange(a.shape[0])
+    c_s = frames.coef[rows, slack]
+    ok = c_s != 0
+    rest = np.einsum("ij,ij->i", frames.coef, a) - c_s * a[rows, slack]
+    new = np.where(ok, (frames.rhs - rest) / np.where(ok, c_s, 1.0), a[rows, slack])
+    lo, hi = frames.lower[rows, slack], frames.upper[rows, slack]
+    width_tol = 1e-9 * np.maximum(hi - lo, 1e-300) + 1e-13
+    inside = (new >= lo - width_tol) & (new <= hi + width_tol)
+    out = a.copy()
+    out[rows, slack] = np.clip(new, lo, hi)
+    residual = np.abs(np.einsum("ij,ij->i", frames.coef, out) - frames.rhs)
+    return out, inside & (residual <= 1e-10 * frames.moment_scale())
+
+
+def vertex_candidates(frames: FrameArrays) -> np.ndarray:
+    """Every polygon vertex: all muscles but one at a bound, that one solved from the constraint.
+
+    Returns candidates (frames x V x muscles) with NaN rows where the vertex is not feasible.
+    """
+    n, m = frames.shape
+    combos = np.array(list(itertools.product((0, 1), repeat=max(m - 1, 0))), dtype=bool).reshape(-1, m - 1)
+    out = []
+    for s in range(m):
+        others = [i for i in range(m) if i != s]
+        for combo in combos:
+            a = frames.lower.copy()
+            if others:
+                a[:, others] = np.where(combo, frames.upper[:, others], frames.lower[:, others])
+            polished, ok = polish_constraint(a, frames, np.full(n, s))
+            polished[~ok] = np.nan
+            out.append(polished)
+    return np.stack(out, axis=1)
+
+
+def choose_best(candidates: np.ndarray, costs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Deterministic tie-break: lowest cost; among costs within TIE_TOLERANCE, smallest sum of squared
+    activations; then the first candidate in enumeration order. Returns (activations, cost)."""
+    costs = np.where(np.isfinite(costs), costs, np.inf)
+    best = costs.min(axis=1)
+    near = costs <= best[:, None] + TIE_TOLERANCE * (1.0 + np.abs(best[:, None]))
+    squares = np.where(near, np.nansum(candidates**2, axis=2), np.inf)
+    pick = np.argmin(squares, axis=1)
+    rows = np.arange(candidates.shape[0])
+    return candidates[rows, pick], best
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Power-law criteria: sum a^p, p > 1
+
+
+def _power_response(lam: np.ndarray, coef: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                    p: float) -> np.ndarray:
+    mu = np.maximum(lam[..., None] * coef, 0.0)
+    return np.clip((mu / p) ** (1.0 / (p - 1.0)), lower, upper)
+
+
+def solve_power_law(frames: FrameArrays, p: float) -> GlobalSolution:
+    """Exact minimiser of sum a^p on every (feasible) frame by KKT breakpoints."""
+    n, m = frames.shape
+    c, lo, hi = frames.coef, frames.lower, frames.upper
+    q = 1.0 / (p - 1.0)
+    nz = c != 0
+    safe_c = np.where(nz, c, 1.0)
+    # The multiplier at which each muscle leaves its lower bound and reaches its upper bound.
+    breaks = np.concatenate([np.where(nz, p * lo ** (p - 1.0) / safe_c, 0.0),
+                             np.where(nz, p * hi ** (p - 1.0) / safe_c, 0.0)], axis=1)
+    breaks = np.sort(breaks, axis=1)
+    expand = (slice(None), None, slice(None))
+    resp = _power_response(breaks, c[expand], lo[expand], hi[expand], p)
+    psi = np.einsum("ikj,ij->ik", resp, c) - frames.rhs[:, None]
+    # First breakpoint at or past the root (the last one for frames on the feasibility boundary).
+    k = np.where((psi >= 0).any(axis=1), np.argmax(psi >= 0, axis=1), psi.shape[1] - 1)
+    rows = np.arange(n)
+    exact = psi[rows, k] == 0
+    left = breaks[rows, np.maximum(k - 1, 0)]
+    right = breaks[rows, k]
+    mid = np.where(exact | (k == 0), right, 0.5 * (left + right))
+    probe = _power_response(mid, c, lo, hi, p)
+    free = (probe > lo) & (probe < hi) & nz & ~exact[:, None]
+    rem = frames.rhs - np.sum(np.where(free, 0.0, c * probe), axis=1)
+    weight = np.where(free, np.abs(c) ** q, 0.0)
+    denom = np.sum(np.abs(c) * weight, axis=1)
+    sign = np.sign(mid)
+    scale = np.where(denom > 0, sign * rem / np.where(denom > 0, denom, 1.0), 0.0)
+    a = np.where(free, weight * scale[:, None], probe)
+    a = np.clip(a, lo, hi)
+    # Multiplier from any free muscle (for the duality certificate); breakpoint when none is free.
+    lam_abs = p * np.abs(scale) ** (p - 1.0)
+    lam = np.where(free.any(axis=1), sign * lam_abs, mid)
+    slack = np.argmax(np.where(free, np.abs(c), -1.0), axis=1)
+    slack = np.where(free.any(axis=1), slack, np.argmax(np.abs(c), axis=1))
+    a, _ = polish_constraint(a, frames, slack)
+    primal = np.sum(a**p, axis=1)
+    dual_resp = _power_response(lam, c, lo, hi, p)
+    dual = np.sum(dual_resp**p - lam[:, None] * c * dual_resp, axis=1) + lam * frames.rhs
+    return GlobalSolution(a, np.maximum(primal - dual, 0.0))
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Min-max activation: minimise max_i a_i (a linear program)
+
+
+def _min_level(slope_points: np.ndarray, values: np.ndarray, target: np.ndarray,
+               increasing: bool) -> np.ndarray:
+    """Smallest t with S(t) >= target (increasing S) or S(t) <= target (decreasing S); S piecewise linear
+    with values at sorted slope_points and constant beyond the last point."""
+    n, k = values.shape
+    hit = values >= target[:, None] if increasing else values <= target[:, None]
+    idx = np.argmax(hit, axis=1)
+    rows = np.arange(n)
+    prev = np.maximum(idx - 1, 0)
+    t0, t1 = slope_points[rows, prev], slope_points[rows, idx]
+    s0, s1 = values[rows, prev], values[rows, idx]
+    denom = s1 - s0
+    frac = np.where((idx > 0) & (denom != 0), (target - s0) / np.where(denom != 0, denom, 1.0), 1.0)
+    t = np.where(idx > 0, t0 + np.clip(frac, 0.0, 1.0) * (t1 - t0), t1)
+    return np.where(hit.any(axis=1), t, np.inf)
+
+
+def solve_min_max(frames: FrameArrays) -> GlobalSolution:
+    """Minimise the largest activation; ties broken by the least sum of squared activations."""
+    c, lo, hi = frames.coef, frames.lower, frames.upper
+    floor = lo.max(axis=1)
+    # Candidate levels: the largest lower bound and every upper bound above it.
+    levels = np.sort(np.concatenate([floor[:, None], np.maximum(hi, floor[:, None])], axis=1), axis=1)
+    capped = np.minimum(hi[:, None, :], levels[:, :, None])
+    capped = np.maximum(capped, lo[:, None, :])
+    pos, neg = c > 0, c < 0
+    smax = np.sum(np.where(pos[:, None], c[:, None] * capped, np.where(neg[:, None], c[:, None] * lo[:, None], 0)),
+                  axis=2)
+    smin = np.sum(np.where(neg[:, None], c[:, None] * capped, np.where(pos[:, None], c[:, None] * lo[:, None], 0)),
+                  axis=2)
+    slack = 1e-13 * frames.moment_scale()
+    top = levels[:, -1]
+    # A proven lower bound on the optimum (targets relaxed by rounding) and a level that is surely
+    # feasible (targets tightened, capped at the largest level for frames on the boundary).
+    bound = np.maximum(floor, np.maximum(_min_level(levels, smax, frames.rhs - slack, increasing=True),
+                                         _min_level(levels, smin, frames.rhs + slack, increasing=False)))
+    t_up = _min_level(levels, smax, frames.rhs + slack, increasing=True)
+    t_down = _min_level(levels, smin, frames.rhs - slack, increasing=False)
+    level = np.maximum(floor, np.maximum(np.where(np.isinf(t_up), top, t_up),
+                                         np.where(np.isinf(t_down), top, t_down)))
+    capped_frames = FrameArrays(c, frames.rhs, lo, np.minimum(hi, level[:, None]), frames.active_capacity_N,
+                                frames.passive_force_N, frames.max_isometric_force_N, frames.fixed)
+    tie_break = solve_power_law(capped_frames, 2.0)
+    a = tie_break.activation
+    return GlobalSolution(a, np.maximum(a.max(axis=1) - bound, 0.0))
+
+
+# ---------------------------------------------------------------------------------------------------------
+# Sigmoid criteria
+
+
+@dataclass(frozen=True)
+class SigmoidShape:
+    """g(y) = y^k / (1 + y^k) (increasing, convex below the inflection) or its mirror 1 / (1 + y^k)
+    (decreasing, concave below the inflection), for y >= 0 and k >= 1."""
+
+    k: float
+    decreasing: bool
+
+    @property
+    def inflection(self) -> float:
+        return ((self.k - 1.0) / (self.k + 1.0)) ** (1.0 / self.k) if self.k > 1 else 0.0
+
+    @property
+    def convex_below(self) -> bool:
+        return not self.decreasing
+
+    def value(self, y: np.ndarray) -> np.ndarray:
+        z = np.maximum(y, 0.0) ** self.k
+        return 1.0 / (1.0 + z) if self.decreasing else z / (1.0 + z)
+
+    def d1(self, y: np.ndarray) -> np.ndarray:
+        y = np.maximum(y, 0.0)
+        z = y**self.k
+        g = self.k * y ** (self.k - 1.0) / (1.0 + z) ** 2
+        return -g if self.decreasing else g
+
+    def d2(self, y: np.ndarray) -> np.ndarray:
+        y = np.maximum(y, 1e-300)
+        z = y**self.k
+        g = self.k * y ** (self.k - 2.0) * ((self.k - 1.0) - (self.k + 1.0) * z) / (1.0 + z) ** 3
+        return -g if self.decreasing else g
+
+
+class _ConvexSideInverse:
+    """y = phi(mu) solving g'(y) = mu on the convex side, where g' increases; clamped at the ends."""
+
+    def __init__(self, shape: SigmoidShape, y_max: float, points: int = 4097) -> None:
+        y_i = shape.inflection
+        lo, hi = (0.0, y_i) if shape.convex_below else (y_i, max(y_max, y_i) * 1.01 + 1e-12)
+        self.shape = shape
+        self.y = np.linspace(lo, hi, points)
+        self.gp = shape.d1(self.y)
+
+    def __call__(self, mu: np.ndarray) -> np.ndarray:
+        if self.y[-1] <= self.y[0]:
+            return np.full_like(mu, self.y[0])
+        idx = np.clip(np.searchsorted(self.gp, mu), 1, len(self.y) - 1)
+        y_a, y_b = self.y[idx - 1], self.y[idx]
+        g_a, g_b = self.gp[idx - 1], self.gp[idx]
+        frac = np.clip((mu - g_a) / np.where(g_b > g_a, g_b - g_a, 1.0), 0.0, 1.0)
+        y = y_a + frac * (y_b - y_a)
+        # Newton steps inside the bracketing table cell: machine precision away from the inflection.
+        for _ in range(3):
+            curv = self.shape.d2(y)
+            step = np.where(curv > 0, (self.shape.d1(y) - mu) / np.where(curv > 0, curv, 1.0), 0.0)
+            y = np.clip(y - step, y_a, y_b)
+        return y
+
+
+# Option codes for one muscle in a KKT pattern.
+_RESP, _LOW, _UP, _FREE = 0, 1, 2, 3
+
+
+def _patterns(m: int) -> np.ndarray:
+    """Every pattern with at most one concave-free muscle (no-free patterns need a responder)."""
+    out = []
+    for codes in itertools.product((_RESP, _LOW, _UP, _FREE), repeat=m):
+        free = codes.count(_FREE)
+        if free > 1 or (free == 0 and _RESP not in codes):
+            continue
+        out.append(codes)
+    return np.array(out, dtype=int).reshape(-1, m)
+
+
+@dataclass
+class _SigmoidSetup:
+    shape: SigmoidShape
+    phi: _ConvexSideInverse
+    u: np.ndarray
+    v: np.ndarray
+    conv_lo: np.ndarray
+    conv_hi: np.ndarray
+    conc_lo: np.ndarray
+    conc_hi: np.ndarray
+
+
+def _responder_activation(setup: _SigmoidSetup, lam: np.ndarray, c: np.ndarray, u: np.ndarray, v: np.ndarray,
+                          conv_lo: np.ndarray, conv_hi: np.ndarray) -> np.ndarray:
+    """Activation of a convex-side responder at multiplier lam: g'(y) = lam c / u, clipped to the side."""
+    safe_u = np.where(u > 0, u, 1.0)
+    y = setup.phi(lam[:, None] * c / safe_u)
+    a = (y - v) / safe_u
+    return np.clip(a, conv_lo, conv_hi)
+
+
+def solve_sigmoid(frames: FrameArrays, shape: SigmoidShape, u: np.ndarray, v: np.ndarray) -> GlobalSolution:
+    """Certified global minimiser of sum g(u a + v) on every (feasible) frame."""
+    n, m = frames.shape
+    c, lo, hi = frames.coef, frames.lower, frames.upper
+    fixed = frames.fixed | (u <= 0)
+    scale = frames.moment_scale()
+    y_i = shape.inflection
+    safe_u = np.where(fixed, 1.0, u)
+    a_infl = (y_i - v) / safe_u
+    y_lo, y_hi = u * lo + v, u * hi + v
+    if shape.convex_below:
+        has_conv = ~fixed & (y_lo < y_i)
+        conv_lo, conv_hi = lo, np.minimum(hi, a_infl)
+        has_conc = ~fixed & (y_hi > y_i)
+        conc_lo, conc_hi = np.maximum(lo, a_infl), hi
+    else:
+        has_conv = ~fixed & (y_hi > y_i)
+        conv_lo, conv_hi = np.maximum(lo, a_infl), hi
+        has_conc = ~fixed & (y_lo < y_i)
+        conc_lo, conc_hi = lo, np.minimum(hi, a_infl)
+    conv_lo = np.where(has_conv, conv_lo, lo)
+    conv_hi = np.where(has_conv, np.maximum(conv_hi, conv_lo), lo)
+    conc_lo = np.where(has_conc, conc_lo, lo)
+    conc_hi = np.where(has_conc, np.maximum(conc_hi, conc_lo), lo)
+    phi = _ConvexSideInverse(shape, float(np.max(y_hi, initial=y_i)))
+    setup = _SigmoidSetup(shape, phi, u, v, conv_lo, conv_hi, conc_lo, conc_hi)
+
+    def cost_terms(a: np.ndarray, uu: np.ndarray, vv: np.ndarray) -> np.ndarray:
+        return shape.value(uu * a + vv)
+
+    # Valid options per muscle; bounds already covered by the responder are not repeated.
+    valid = np.stack([has_conv,
+                      fixed | ~has_conv | (conv_lo > lo),
+                      ~fixed & (~has_conv | (conv_hi < hi)),
+                      has_conc & (c != 0) & (conc_hi > conc_lo)], axis=2)
+    g = lambda a: cost_terms(a, u, v)  # noqa: E731
+    lb_option = np.stack([np.minimum(g(conv_lo), g(conv_hi)), g(lo), g(hi),
+                          np.minimum(g(conc_lo), g(conc_hi))], axis=2)
+    m_lo = np.stack([np.minimum(c * conv_lo, c * conv_hi), c * lo, c * hi,
+                     np.minimum(c * conc_lo, c * conc_hi)], axis=2)
+    m_hi = np.stack([np.maximum(c * conv_lo, c * conv_hi), c * lo, c * hi,
+                     np.maximum(c * conc_lo, c * conc_hi)], axis=2)
+
+    # 1. Vertices: exact points, an upper bound to prune with and the degenerate all-bounds optima.
+    verts = vertex_candidates(frames)
+    vert_cost = np.where(np.isnan(verts).any(axis=2), np.inf,
+                         np.nansum(cost_terms(np.nan_to_num(verts), u[:, None], v[:, None]), axis=2))
+    upper_bound = vert_cost.min(axis=1)
+    cand_a = [verts]
+    cand_cost = [vert_cost]
+    lower_bounds = [np.where(np.isfinite(vert_cost), vert_cost, np.inf).min(axis=1)]
+
+    patterns = _patterns(m)
+    muscles = np.arange(m)
+    pat_valid = np.all(valid[:, muscles[None, :], patterns], axis=2)  # frames x patterns
+    pat_lb = np.sum(lb_option[:, muscles[None, :], patterns], axis=2)
+    pat_mlo = np.sum(m_lo[:, muscles[None, :], patterns], axis=2)
+    pat_mhi = np.sum(m_hi[:, muscles[None, :], patterns], axis=2)
+    tol_m = 1e-12 * scale[:, None]
+    live = (pat_valid & (pat_mlo <= frames.rhs[:, None] + tol_m) & (pat_mhi >= frames.rhs[:, None] - tol_m)
+            & (pat_lb <= upper_bound[:, None] + TIE_TOLERANCE * (1 + np.abs(upper_bound[:, None]))))
+    has_free = (patterns == _FREE).any(axis=1)
+
+    # 2. Patterns without a concave-free muscle: one multiplier root of a nondecreasing residual.
+    rows, pats = np.nonzero(live & ~has_free[None, :])
+    if rows.size:
+        a_rows, cost_rows, lb_rows = _solve_responder_patterns(frames, setup, rows, patterns[pats])
+        _scatter(cand_a, cand_cost, lower_bounds, n, m, rows, a_rows, cost_rows, lb_rows)
+        upper_bound = np.minimum(upper_bound, _group_min(n, rows, cost_rows))
+
+    # 3. Patterns with one concave-free muscle: isolate every root by interval bisection on its activation.
+    rows, pats = np.nonzero(live & has_free[None, :])
+    if rows.size:
+        a_rows, cost_rows, lb_rows, cell_rows = _solve_free_patterns(frames, setup, rows, patterns[pats],
+                                                                      upper_bound)
+        _scatter(cand_a, cand_cost, lower_bounds, n, m, cell_rows, a_rows, cost_rows, lb_rows)
+
+    all_a = np.concatenate(cand_a, axis=1)
+    all_cost = np.concatenate(cand_cost, axis=1)
+    activation, best = choose_best(all_a, all_cost)
+    proven = np.min(np.stack(lower_bounds, axis=1), axis=1)
+    return GlobalSolution(activation, np.maximum(best - np.minimum(proven, best), 0.0))
+
+
+def _group_min(n: int, rows: np.ndarray, values: np.ndarray) -> np.ndarray:
+    out = np.full(n, np.inf)
+    np.minimum.at(out, rows, np.where(np.isfinite(values), values, np.inf))
+    return out
+
+
+def _scatter(cand_a: list, cand_cost: list, lower_bounds: list, n: int, m: int, rows: np.ndarray,
+             a_rows: np.ndarray, cost_rows: np.ndarray, lb_rows: np.ndarray) -> None:
+    """Append per-row candidates to the per-frame candidate lists (padding frames with fewer rows)."""
+    order = np.argsort(rows, kind="stable")
+    rows, a_rows, cost_rows, lb_rows = rows[order], a_rows[order], cost_rows[order], lb_rows[order]
+    counts = np.bincount(rows, minlength=n)
+    width = int(counts.max(initial=0))
+    if width == 0:
+        return
+    starts = np.concatenate([[0], np.cumsum(counts)[:-1]])
+    slot = np.arange(rows.size) - starts[rows]
+    a = np.full((n, width, m), np.nan)
+    cost = np.full((n, width), np.inf)
+    a[rows, slot] = a_rows
+    cost[rows, slot] = cost_rows
+    cand_a.append(a)
+    cand_cost.append(cost)
+    lower_bounds.append(_group_min(n, rows, lb_rows))
+
+
+def _row_view(frames: FrameArrays, setup: _SigmoidSetup, rows: np.ndarray) -> dict[str, np.ndarray]:
+    return {"c": frames.coef[rows], "lo": frames.lower[rows], "hi": frames.upper[rows],
+            "rhs": frames.rhs[rows], "u": setup.u[rows], "v": setup.v[rows],
+            "conv_lo": setup.conv_lo[rows], "conv_hi": setup.conv_hi[rows],
+            "conc_lo": setup.conc_lo[rows], "conc_hi": setup.conc_hi[rows]}
+
+
+def _pattern_activation(setup: _SigmoidSetup, d: dict[str, np.ndarray], codes: np.ndarray,
+                        lam: np.ndarray, idx: np.ndarray) -> np.ndarray:
+    """Activations of a pattern at multiplier lam for rows idx (concave-free muscles left at their lower
+    bound; the caller sets them)."""
+    resp = _responder_activation(setup, lam, d["c"][idx], d["u"][idx], d["v"][idx], d["conv_lo"][idx],
+                                 d["conv_hi"][idx])
+    cd = codes[idx]
+    return np.where(cd == _RESP, resp, np.where(cd == _UP, d["hi"][idx], d["lo"][idx]))
+
+
+def _lagrangian_terms(shape: SigmoidShape, a: np.ndarray, lam: np.ndarray, d: dict[str, np.ndarray],
+                      idx: np.ndarray) -> np.ndarray:
+    """Per-muscle g(u a + v) - lam c a: summed with lam * rhs it is the Lagrangian at (a, lam)."""
+    return shape.value(d["u"][idx] * a + d["v"][idx]) - lam[:, None] * d["c"][idx] * a
+
+
+def _solve_responder_patterns(frames: FrameArrays, setup: _SigmoidSetup, rows: np.ndarray,
+                              codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Patterns without a concave-free muscle: a convex problem in the responders.
+
+    The multiplier is found by safeguarded Newton on the nondecreasing residual; the certificate is the
+    Lagrangian dual value at the final multiplier, a lower bound on every point of the pattern.
+    """
+    d = _row_view(frames, setup, rows)
+    shape = setup.shape
+    c, u, v = d["c"], d["u"], d["v"]
+    resp = (codes == _RESP) & (c != 0)
+    safe_u = np.where(u > 0, u, 1.0)
+    w = np.where(resp, c / safe_u, 1.0)
+    mu_a = shape.d1(u * d["conv_lo"] + v)
+    mu_b = shape.d1(u * d["conv_hi"] + v)
+    lam_ends = np.stack([mu_a / w, mu_b / w], axis=2)
+    lam_lo = np.where(resp[:, :, None], lam_ends, np.inf).min(axis=(1, 2))
+    lam_hi = np.where(resp[:, :, None], lam_ends, -np.inf).max(axis=(1, 2))
+    none = ~resp.any(axis=1)
+    lam_lo = np.where(none, 0.0, lam_lo)
+    lam_hi = np.where(none, 0.0, lam_hi)
+    lam_lo = lam_lo - 1e-12 * np.abs(lam_lo)
+    lam_hi = lam_hi + 1e-12 * np.abs(lam_hi)
+    all_idx = np.arange(rows.size)
+    tol = 1e-12 * frames.moment_scale()[rows]
+
+    def residual(lam: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        a = _pattern_activation(setup, d, codes, lam, idx)
+        f = np.einsum("ij,ij->i", c[idx], a) - d["rhs"][idx]
+        interior = resp[idx] & (a > d["conv_lo"][idx]) & (a < d["conv_hi"][idx])
+        curv = shape.d2(u[idx] * a + v[idx])
+        slope = np.sum(np.where(interior & (curv > 0), c[idx] ** 2 / np.where(curv > 0, curv, 1.0)
+                                / safe_u[idx] ** 2, 0.0), axis=1)
+        return f, slope, a
+
+    f_lo, _, _ = residual(lam_lo, all_idx)
+    f_hi, _, _ = residual(lam_hi, all_idx)
+    in_range = (f_lo <= tol) & (f_hi >= -tol)
+    lam = _safeguarded_newton(residual, lam_lo, lam_hi, f_lo, f_hi, tol)
+    _, _, a = residual(lam, all_idx)
+    interior = resp & (a > d["lo"]) & (a < d["hi"])
+    slack = np.argmax(np.where(interior, np.abs(c), -1.0), axis=1)
+    sub = frames.take(rows)
+    polished, feasible = polish_constraint(a, sub, slack)
+    ok = in_range & feasible
+    cost = np.where(ok, shape.value(u * polished + v).sum(axis=1), np.inf)
+    dual = _lagrangian_terms(shape, a, lam, d, all_idx).sum(axis=1) + lam * d["rhs"]
+    # The bound holds whenever the pattern can meet the moment, whether or not the polish succeeded.
+    lb = np.where(in_range, dual, np.inf)
+    return polished, cost, lb
+
+
+def _safeguarded_newton(fun: Callable, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray, f_hi: np.ndarray,
+                        tol: np.ndarray, max_iter: int = 100) -> np.ndarray:
+    """Root of nondecreasing residuals (f, slope, _) = fun(x, rows) on [lo, hi]: Newton steps kept inside
+    the bracket, bisection otherwise; stops at |f| <= tol or a bracket of rounding width."""
+    lo, hi = lo.copy(), hi.copy()
+    x = np.where(f_hi > f_lo, (lo * f_hi - hi * f_lo) / np.where(f_hi > f_lo, f_hi - f_lo, 1.0), 0.5 * (lo + hi))
+    x = np.where(f_lo >= 0, lo, np.where(f_hi <= 0, hi, x))
+    active = np.nonzero((f_lo < -tol) & (f_hi > tol))[0]
+    width = hi - lo
+    for it in range(max_iter):
+        if active.size == 0:
+            break
+        xa = x[active]
+        f, slope, _ = fun(xa, active)
+        neg, pos = f < 0, f > 0
+        lo[active] = np.where(neg, xa, lo[active])
+        hi[active] = np.where(pos, xa, hi[active])
+        a, b = lo[active], hi[active]
+        newton = xa - f / np.where(slope > 0, slope, np.inf)
+        # Bisect whenever Newton leaves the bracket or its step does not halve (kinks, flat parts): the
+        # Numerical Recipes rtsafe rule.
+        good = (slope > 0) & (newton > a) & (newton < b) & ((np.abs(newton - xa) <= 0.5 * width[active])
+                                                            | (it % 4 != 3))
+        x[active] = np.where(good, newton, 0.5 * (a + b))
+        width[active] = np.abs(x[active] - xa)
+        done = (np.abs(f) <= tol[active]) | ((b - a) <= 4e-16 * (np.abs(a) + np.abs(b)) + 1e-300)
+        x[active] = np.where(np.abs(f) <= tol[active], xa, x[active])
+        active = active[~done]
+    return x
+
+
+def _solve_free_patterns(frames: FrameArrays, setup: _SigmoidSetup, rows: np.ndarray, codes: np.ndarray,
+                         upper_bound: np.ndarray, initial_cells: int = 8, gap_tol: float = 1e-11,
+                         max_levels: int = 60) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Patterns with one concave-free muscle j, by branch and bound on its activation t.
+
+    A cell [ta, tb] is dropped when the residual bounds (nondecreasing + nonincreasing parts) exclude a
+    KKT point, or when its lower bound exceeds the best cost. The lower bound is the Lagrangian dual of the
+    cell with g_j replaced by its chord (g_j is concave there), evaluated at the midpoint's multiplier;
+    it is tight to second order, so cells converge (bound within gap_tol of the best) in a few levels.
+    """
+    d = _row_view(frames, setup, rows)
+    shape = setup.shape
+    n_rows, m = codes.shape
+    j = np.argmax(codes == _FREE, axis=1)
+    r = np.arange(n_rows)
+    c_j, u_j, v_j = d["c"][r, j], d["u"][r, j], d["v"][r, j]
+    sgn = np.sign(c_j)
+    eps = 1e-13 * frames.moment_scale()[rows]
+    frame_of = rows
+    n_frames = frames.shape[0]
+    best = upper_bound.copy()
+    best_cost = np.full(n_rows, np.inf)
+    best_a = np.full((n_rows, m), np.nan)
+    row_lb = np.full(n_rows, np.inf)
+
+    def evaluate(t: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Signed residual part s*Q(t) (nonincreasing in t), the multiplier and the activations at t."""
+        lam = u_j[idx] * shape.d1(u_j[idx] * t + v_j[idx]) / c_j[idx]
+        a = _pattern_activation(setup, d, codes, lam, idx)
+        a[np.arange(idx.size), j[idx]] = t
+        q = np.einsum("ij,ij->i", d["c"][idx], a) - c_j[idx] * t - d["rhs"][idx]
+        return sgn[idx] * q, lam, a
+
+    t0, t1 = d["conc_lo"][r, j], d["conc_hi"][r, j]
+    grid = t0[:, None] + (t1 - t0)[:, None] * np.linspace(0.0, 1.0, initial_cells + 1)[None, :]
+    sq, _, _ = evaluate(grid.ravel(), np.repeat(r, initial_cells + 1))
+    sq = sq.reshape(n_rows, initial_cells + 1)
+    cell = np.repeat(r, initial_cells)
+    ta, tb = grid[:, :-1].ravel(), grid[:, 1:].ravel()
+    qa, qb = sq[:, :-1].ravel(), sq[:, 1:].ravel()
+    for _level in range(max_levels):
+        cj = np.abs(c_j[cell])
+        possible = (cj * ta + qb <= eps[cell]) & (cj * tb + qa >= -eps[cell])
+        cell, ta, tb, qa, qb = (x[possible] for x in (cell, ta, tb, qa, qb))
+        if cell.size == 0:
+            break
+        tm = 0.5 * (ta + tb)
+        qm, lam, a = evaluate(tm, cell)
+        jj = j[cell]
+        k = np.arange(cell.size)
+        terms = _lagrangian_terms(shape, a, lam, d, cell)
+        terms[k, jj] = 0.0
+        g_ends = shape.value(u_j[cell, None] * np.stack([ta, tb], axis=1) + v_j[cell, None])
+        j_part = np.min(g_ends - (lam * c_j[cell])[:, None] * np.stack([ta, tb], axis=1), axis=1)
+        lb = terms.sum(axis=1) + j_part + lam * d["rhs"][cell]
+        cand, ok = polish_constraint(a, frames.take(frame_of[cell]), jj)
+        cost = np.where(ok, shape.value(d["u"][cell] * cand + d["v"][cell]).sum(axis=1), np.inf)
+        better = cost < best_cost[cell]
+        order = np.lexsort((cost, cell))
+        first = order[np.r_[True, cell[order][1:] != cell[order][:-1]]]
+        upd = first[better[first]]
+        best_cost[cell[upd]] = cost[upd]
+        best_a[cell[upd]] = cand[upd]
+        np.minimum.at(best, frame_of[cell], cost)
+        bound = best[frame_of[cell]]
+        tie = TIE_TOLERANCE * (1 + np.abs(bound))
+        useless = lb > bound + tie
+        converged = ~useless & (lb >= bound - gap_tol)
+        last = _level == max_levels - 1
+        retire = converged | (last & ~useless)
+        np.minimum.at(row_lb, cell[retire], lb[retire])
+        split = ~useless & ~retire
+        cell, ta, tb, qa, qb, tm, qm = (x[split] for x in (cell, ta, tb, qa, qb, tm, qm))
+        cell = np.concatenate([cell, cell])
+        ta, tb = np.concatenate([ta, tm]), np.concatenate([tm, tb])
+        qa, qb = np.concatenate([qa, qm]), np.concatenate([qm, qb])
+    return best_a, best_cost, row_lb, rows
