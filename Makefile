@@ -22,7 +22,7 @@ run: setup
 
 lint: setup
 	$(BIN)/ruff check src tests scripts benchmarks
-	$(BIN)/snakemake --lint
+	$(BIN)/python -m elbowsim.workflow_lint
 
 test: lint
 	$(BIN)/python -m pytest

@@ -1,17 +1,23 @@
 """Benchmark: read (and process) a one-hour, four-channel 256 Hz Consensys export.
 
 Target (issue 3): reading + processing at most 1.5x a bare ``pandas.read_csv`` of the same file,
-timed in the same run. Run on demand:
+timed in the same run. Run on demand from the repository root:
 
     .venv/bin/python benchmarks/bench_reader.py [--minutes 60] [--repeats 3] [--gzip]
+    .venv/bin/python benchmarks/bench_reader.py --quick      # 60-s file, a few seconds in all
 
-Prints a table of best-of-N wall times and the ratios.
+Prints a table of best-of-N wall times (the cases take turns) and the ratios to both bare parses,
+then the envelope chain's stages timed one by one (best of N, summed over the four channels), so
+that the share of read_export, DC removal, band-pass (sosfiltfilt), rectification and moving RMS
+is visible. A --quick run is a smoke test: on a 60-s file fixed costs dominate and the ratios say
+nothing about the target.
 """
 
 from __future__ import annotations
 
 import argparse
 import importlib
+import sys
 import tempfile
 import time
 from collections.abc import Callable
@@ -20,7 +26,12 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from elbowsim.shimmer import read_export
+REPO = Path(__file__).resolve().parents[1]
+try:
+    from elbowsim.shimmer import read_export
+except ImportError:  # not installed in this interpreter: use the source tree
+    sys.path.insert(0, str(REPO / "src"))
+    from elbowsim.shimmer import read_export
 
 RATE_HZ = 256.0
 CHANNELS = ("EMG_CH1_24BIT", "EMG_CH2_24BIT", "ECG_LL-RA_24BIT", "ECG_LA-RA_24BIT")
@@ -60,8 +71,8 @@ def best_times(cases: list[tuple[str, Callable[[], object]]], repeats: int) -> d
     return best
 
 
-def envelope_chain() -> tuple[str, Callable[[np.ndarray, float], object]] | None:
-    """The EMG envelope chain of elbowsim.emg with the project's config (demo cohort, 256 Hz)."""
+def emg_settings() -> tuple[object, object] | None:
+    """elbowsim.emg and its settings from the project's config (demo cohort, at 256 Hz)."""
     try:
         emg = importlib.import_module("elbowsim.emg")
         import yaml
@@ -69,18 +80,60 @@ def envelope_chain() -> tuple[str, Callable[[np.ndarray, float], object]] | None
         return None
     if not (hasattr(emg, "EmgSettings") and hasattr(emg, "envelope")):
         return None
-    config = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text())
+    config = yaml.safe_load((REPO / "config" / "config.yaml").read_text())
     cohort = dict(config["cohorts"]["demo"], sampling_rate_hz=RATE_HZ)
-    settings = emg.EmgSettings.from_config(config["emg"], cohort, cohort_name="demo")
+    return emg, emg.EmgSettings.from_config(config["emg"], cohort, cohort_name="demo")
+
+
+def envelope_chain() -> tuple[str, Callable[[np.ndarray, float], object]] | None:
+    """The EMG envelope chain of elbowsim.emg with the project's config (demo cohort, 256 Hz)."""
+    found = emg_settings()
+    if found is None:
+        return None
+    emg, settings = found
     return "elbowsim.emg.envelope", lambda x, fs: emg.envelope(x, fs, settings)
+
+
+def stage_times(path: Path, repeats: int) -> list[tuple[str, float]] | None:
+    """Each step of read + envelope on its own: best of ``repeats``, summed over the channels."""
+    found = emg_settings()
+    if found is None:
+        return None
+    emg, s = found
+    rec = read_export(path, expected_rate_hz=RATE_HZ)
+    fs = rec.sampling_rate_hz
+    raw = [np.asarray(rec.channels[stem].values, dtype=float) for stem in CHANNELS]
+    dc = [emg.remove_dc(x) for x in raw]
+    band = [emg.bandpass(x, fs, s.bandpass_low_hz, s.bandpass_high_hz, s.bandpass_order_per_pass) for x in dc]
+    steps: list[tuple[str, Callable[[], object]]] = [
+        ("read_export", lambda: read_export(path, expected_rate_hz=RATE_HZ)),
+        ("remove_dc (incl. finiteness check)", lambda: [emg.remove_dc(x) for x in raw]),
+        ("bandpass (sosfiltfilt)", lambda: [
+            emg.bandpass(x, fs, s.bandpass_low_hz, s.bandpass_high_hz, s.bandpass_order_per_pass) for x in dc]),
+    ]
+    if s.notch_enabled:
+        steps.append(("notch", lambda: [
+            emg.notch(x, fs, s.notch_mains_hz, s.notch_quality_factor, s.notch_harmonics) for x in band]))
+    steps += [
+        ("rectify", lambda: [emg.rectify(x) for x in band]),
+        (f"moving_rms ({s.rms_edge})", lambda: [emg.moving_rms(x, fs, s.rms_window_s, s.rms_edge) for x in band]),
+        ("envelope, whole chain", lambda: [emg.envelope(x, fs, s) for x in raw]),
+    ]
+    best = best_times(steps, repeats)
+    return list(best.items())
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--minutes", type=float, default=60.0)
-    parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--minutes", type=float, default=60.0, help="length of the file (default 60)")
+    parser.add_argument("--repeats", type=int, default=3, help="runs of each case; the best counts (default 3)")
     parser.add_argument("--gzip", action="store_true", help="also time a .csv.gz copy")
+    parser.add_argument("--quick", action="store_true",
+                        help="smoke run: a 60-s file, 2 repeats (overrides --minutes and --repeats)")
+    parser.add_argument("--no-stages", action="store_true", help="skip the per-stage table")
     args = parser.parse_args()
+    if args.quick:
+        args.minutes, args.repeats = 1.0, 2
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench_Session1_Shimmer_A1B2_Calibrated_SD.csv"
@@ -131,6 +184,16 @@ def main() -> None:
                 print(f"target: {label} <= 1.50 x {base_label}: {ratio:.2f} -> {verdict}")
         if found is None:
             print("elbowsim.emg provides no envelope chain yet: processing not timed")
+        elif not args.no_stages:
+            stages = stage_times(path, args.repeats)
+            if stages is not None:
+                print(f"\nstages, each timed alone (best of {args.repeats}, {len(CHANNELS)} channels summed):")
+                print(f"{'stage':<50} {'s':>8} {'x [0, 2]':>9} {'ms/channel':>11}")
+                for label, seconds in stages:
+                    per_channel = "" if label == "read_export" else f"{1e3 * seconds / len(CHANNELS):>11.1f}"
+                    print(f"{label:<50} {seconds:>8.3f} {seconds / a:>9.2f} {per_channel}")
+        if args.quick:
+            print("(--quick: a smoke run on a short file; the ratios are not the target's)")
 
 
 if __name__ == "__main__":

@@ -114,13 +114,15 @@ show(plotting.plot_objective_functions(), "fig3_objective_functions")
 # ### Fig. 4 — predicted activations over the cycle (certified global optima)
 
 # %%
-show(plotting.plot_predicted_activations(activations, method="global"), "fig4_predicted_activations")
+show(plotting.plot_predicted_activations(activations, method="global", frames=table["frames"]),
+     "fig4_predicted_activations")
 
 # %% [markdown]
 # ### Fig. 5 — prediction against EMG (cohort mean ± SD)
 
 # %%
-show(plotting.plot_prediction_vs_emg(activations, table["cohort_summary"], method=compared_method),
+show(plotting.plot_prediction_vs_emg(activations, table["cohort_summary"], method=compared_method,
+                                     frames=table["frames"]),
      "fig5_prediction_vs_emg")
 
 # %% [markdown]
@@ -155,8 +157,11 @@ show_table(claims[["claim", "statement", "quantity", "value", "holds"]],
 # ### Certified global optimum against the paper's SLSQP
 
 # %%
-show_table(table["solver_comparison"], "Per criterion: share of frames where SLSQP (from its start point) differs "
-           "from the certified global optimum, and the objective gaps.")
+if len(table["solver_comparison"]) == 0:
+    display(HTML("<p>The SLSQP replica was not run (add <code>slsqp</code> to <code>methods</code>).</p>"))
+else:
+    show_table(table["solver_comparison"], "Per criterion: share of frames where SLSQP (from its start point) differs "
+               "from the certified global optimum, and the objective gaps.")
 if len(table["claims_by_solver"]):
     show_table(table["claims_by_solver"], "The claims evaluated on SLSQP's solutions: does any conclusion change?")
 show_table(status_counts.reset_index(), "Frame status per criterion (global method).")

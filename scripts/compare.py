@@ -1,5 +1,7 @@
 """Snakemake adapter: metrics, repeated-measures tests, solver comparison and the paper's claims."""
 
+import pandas as pd
+
 from elbowsim.comparison import (
     claims_by_solver,
     comparison_metrics,
@@ -24,13 +26,14 @@ metrics = comparison_metrics(activations, summary, cohort_summary, method=option
 write_table(metrics, snakemake.output.metrics)
 write_table(criteria_tests(metrics, method=options["repeated_measures"], alpha=options["alpha"]),
             snakemake.output.criteria_tests)
-write_table(solver_comparison(activations), snakemake.output.solver_comparison)
+has_slsqp = "slsqp" in set(activations["method"])
+# Without the SLSQP replica there is nothing to compare: the tables are written empty (the report says so).
+empty = pd.DataFrame(columns=["criterion"])
+write_table(solver_comparison(activations) if has_slsqp else empty, snakemake.output.solver_comparison)
 cohort_metrics = metrics[metrics["level"] == "cohort"]
 claims = paper_claims(activations, cohort_summary, cohort_metrics, method=options["method"], **claim_options)
 write_table(claims, snakemake.output.claims)
-if "slsqp" in set(activations["method"]):
-    by_solver = claims_by_solver(activations, cohort_summary, **curve_options, **claim_options)
-else:
-    by_solver = claims.iloc[0:0]
+by_solver = (claims_by_solver(activations, cohort_summary, **curve_options, **claim_options) if has_slsqp
+             else claims.iloc[0:0])
 write_table(by_solver, snakemake.output.claims_by_solver)
 log.info("claims: %s", claims[["claim", "holds"]].to_dict("records"))

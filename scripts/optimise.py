@@ -17,7 +17,11 @@ log.info("%d frames x %d muscles; criteria %s; methods %s", problem.n_frames, pr
          [c.label for c in criteria], snakemake.params.methods)
 activations = solve_all(problem, criteria, list(snakemake.params.methods), **options)
 write_table(activations, snakemake.output.activations)
+# Wall times go to the log and the benchmark file, not into results that must be byte-stable.
+info = {k: v for k, v in activations.attrs.items() if k != "wall_time_s"}
+for label, seconds in sorted(activations.attrs.get("wall_time_s", {}).items()):
+    log.info("wall time %s: %.3f s", label, seconds)
 with open(snakemake.output.solver_info, "w") as fh:
-    json.dump(activations.attrs, fh, indent=2, sort_keys=True, default=str)
+    json.dump(info, fh, indent=2, sort_keys=True, default=str)
 for (criterion, method), group in activations.groupby(["criterion", "method"], sort=True):
     log.info("%s / %s: %s", criterion, method, group.drop_duplicates("time_s")["status"].value_counts().to_dict())

@@ -437,7 +437,8 @@ def test_solver_comparison_counts_differing_frames_and_gaps_by_hand():
     assert row["n_frames_compared"] == 21
     assert row["n_frames_differ"] == 4
     assert row["share_differ"] == pytest.approx(4 / 21)
-    assert row["n_slsqp_not_optimal"] == 1
+    assert row["n_slsqp_failed"] == 1
+    assert row["n_both_solved"] == 20
     gaps = np.delete(obj_s - obj, 15)
     assert row["median_objective_gap"] == pytest.approx(np.median(gaps), abs=1e-15)
     assert row["max_objective_gap"] == pytest.approx(0.004)
@@ -471,8 +472,11 @@ def test_paper_claims_hold_on_data_built_to_satisfy_them():
     assert list(claims["claim"]) == ["C1", "C2", "C3", "C4"]
     assert list(claims.columns) == ["claim", "statement", "quantity", "value", "holds", "method"]
     assert claims["holds"].all(), claims.to_string()
-    c1 = max(np.max(np.abs(curves[h][m] - curves[cmp.J1][m])) for h in HILL for m in MUSCLES)
-    assert claims.loc[0, "value"].startswith(f"{c1:.4f}")
+    # C1 is the worst per-muscle RMS over the cycle (here normalised force = activation in the test table).
+    c1 = max(np.sqrt(np.mean((curves[h][m] - curves[cmp.J1][m]) ** 2)) for h in HILL for m in MUSCLES)
+    assert claims.loc[0, "value"].startswith(f"worst RMS F/F0 {c1:.4f}")
+    peak = max(np.max(np.abs(curves[h][m] - curves[cmp.J1][m])) for h in HILL for m in MUSCLES)
+    assert f"max |da| {peak:.4f}" in claims.loc[0, "value"]
 
 
 def test_each_claim_fails_when_its_quantity_is_broken():
@@ -533,3 +537,171 @@ def test_criterion_order_puts_j1_first_and_sorts_by_k():
     names = ["hill_langmuir_k10", "hill_langmuir_k2", "other", cmp.J1, "hill_langmuir_k1"]
     assert cmp.criterion_order(names) == [cmp.J1, "hill_langmuir_k1", "hill_langmuir_k2", "hill_langmuir_k10",
                                           "other"]
+
+
+# ---------------------------------------------------------------- real solver statuses (solvers.py)
+
+def real_status_table() -> pd.DataFrame:
+    """Five frames, three muscles, global and SLSQP, with the status values solvers.solve writes.
+
+    Frame 0.02: brachioradialis has no capacity (zero_capacity, activation 0) in both methods.
+    Frame 0.03: infeasible for both (activations NaN). Frame 0.04: SLSQP failed.
+    SLSQP's objective is worse by 1e-3 at 0.01 (activations differ by 0.02) and by 1e-12 at 0.00 (tie).
+    """
+    t = np.array([0.0, 0.01, 0.02, 0.03, 0.04])
+    rows = []
+    for method, solved in (("global", "optimal"), ("slsqp", "local_optimum")):
+        status = {m: np.array([solved] * 3 + ["infeasible", solved if method == "global" else "slsqp_failed"],
+                              dtype=object) for m in MUSCLES}
+        status["brachioradialis"][2] = "zero_capacity"
+        a = {"biceps": np.array([0.2, 0.3, 0.4, np.nan, 0.2]), "brachioradialis": np.array([0.1, 0.1, 0.0, np.nan, 0.1]),
+             "triceps": np.array([0.0, 0.0, 0.0, np.nan, 0.0])}
+        obj = np.array([0.05, 0.10, 0.16, np.nan, 0.05])
+        if method == "slsqp":
+            a["biceps"] = a["biceps"] + np.array([0.0, 0.02, 0.0, 0.0, 0.3])
+            obj = obj + np.array([1e-12, 1e-3, 0.0, 0.0, 0.5])
+        for muscle in MUSCLES:
+            rows.append(pd.DataFrame({
+                "criterion": HILL[3], "method": method, "time_s": t, "muscle": muscle, "activation": a[muscle],
+                "force_N": 1000 * a[muscle], "normalised_force": a[muscle], "moment_Nm": 40 * a[muscle],
+                "status": status[muscle], "objective": obj,
+                "certified_gap": 0.0 if method == "global" else np.nan}))
+    return pd.concat(rows, ignore_index=True)
+
+
+def test_solved_statuses_are_defined_once_and_cover_the_solver_outputs():
+    assert cmp.SOLVED_STATUSES == {"optimal", "optimal_inaccurate", "local_optimum", "zero_capacity"}
+    status = pd.Series(["optimal", "optimal_inaccurate", "local_optimum", "zero_capacity", "slsqp_failed",
+                        "infeasible", "no_candidate", "cvxpy_infeasible"])
+    assert cmp.solved_rows(status).tolist() == [True] * 4 + [False] * 4
+
+
+def test_zero_capacity_rows_are_gaps_but_their_frame_stays_solved():
+    acts = real_status_table()
+    wide = cmp.predicted_activation_table(acts, method="global", criterion=HILL[3])
+    assert np.isnan(wide.loc[0.02, "brachioradialis"])      # undetermined
+    assert wide.loc[0.02, "biceps"] == pytest.approx(0.4)   # the frame is solved: other muscles kept
+    assert wide.loc[[0.03]].isna().all(axis=None)            # infeasible frame
+    slsqp = cmp.predicted_activation_table(acts, method="slsqp", criterion=HILL[3])
+    assert slsqp.loc[0.01, "biceps"] == pytest.approx(0.32)  # local_optimum is solved
+    assert slsqp.loc[[0.04]].isna().all(axis=None)           # slsqp_failed is not
+    assert cmp.solved_frames(acts[acts["method"] == "global"]).tolist() == [True, True, True, False, True]
+
+
+def test_solver_comparison_on_real_status_values():
+    out = cmp.solver_comparison(real_status_table()).iloc[0]
+    assert out["n_frames"] == 5
+    assert out["n_infeasible"] == 1
+    assert out["n_global_not_solved"] == 1        # the infeasible frame only, not the zero-capacity one
+    assert out["n_frames_compared"] == 4
+    assert out["n_both_solved"] == 3              # local_optimum counts as solved
+    assert out["n_slsqp_failed"] == 1             # frame 0.04
+    assert out["n_slsqp_worse"] == 1              # 1e-3 at 0.01; 1e-12 at 0.00 is within 1e-9
+    assert out["share_slsqp_worse"] == pytest.approx(1 / 3)
+    assert out["n_slsqp_better"] == 0
+    assert out["median_objective_gap"] == pytest.approx(1e-12, abs=1e-15)
+    assert out["max_objective_gap"] == pytest.approx(1e-3)
+    assert out["median_objective_gap_worse"] == pytest.approx(1e-3)
+    assert out["max_activation_difference"] == pytest.approx(0.02)
+    assert out["n_frames_activation_differ"] == 1
+    assert out["n_frames_differ"] == 2            # 0.01 (worse) and 0.04 (failed)
+    assert out["share_differ"] == pytest.approx(2 / 4)
+
+
+def test_objective_tolerance_is_relative_for_large_objectives():
+    acts = real_status_table()
+    acts["objective"] = acts["objective"] * 1e7     # objectives ~1e6: tolerance 1e-9 * |J| ~ 1e-3
+    is_global, at = acts["method"] == "global", acts["time_s"] == 0.01
+    acts.loc[~is_global & at, "objective"] = acts.loc[is_global & at, "objective"].iloc[0] + 1e-4
+    out = cmp.solver_comparison(acts).iloc[0]
+    # Gaps of 1e-5 (t = 0) and 1e-4 (t = 0.01) exceed 1e-9 absolute but not 1e-9 relative: not worse.
+    assert out["n_slsqp_worse"] == 0
+    assert out["max_objective_gap"] == pytest.approx(1e-4, rel=1e-3)
+
+
+def near_zero_capacity_table() -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Claims data where J2 drives brachioradialis to activation 1 in two frames with 1 % capacity.
+
+    The normalised force there is a * 0.01, so the criteria barely differ in force; the activations differ
+    by ~0.95 in those two frames only.
+    """
+    curves = claims_curves()
+    acts = activation_table(curves)
+    near = acts["time_s"].isin([0.9, 0.91]) & (acts["muscle"] == "brachioradialis")
+    capacity = np.where(near, 0.01, 1.0)
+    passive = 0.0
+    for k in (2, 3, 4):
+        hit = near & (acts["criterion"] == HILL[k - 1])
+        acts.loc[hit, "activation"] = 1.0
+    acts["normalised_force"] = acts["activation"] * capacity + passive
+    acts["force_N"] = 1000 * acts["normalised_force"]
+    acts["moment_Nm"] = np.where(acts["muscle"] == "triceps", -0.02, 0.04) * acts["force_N"]
+    _, cohort = emg_tables(EMG_MEANS, n_participants=3)
+    return acts, cohort
+
+
+def test_c1_is_not_decided_by_a_few_near_zero_capacity_frames():
+    acts, cohort = near_zero_capacity_table()
+    metrics = cmp.comparison_metrics(acts, None, cohort, **SETTINGS)
+    claims = cmp.paper_claims(acts, cohort, metrics).set_index("claim")
+    # The old measure (max |a_J1 - a_J2,k|) is ~0.95 here and would call the criteria different.
+    assert claims.loc["C1", "holds"]
+    value = claims.loc["C1", "value"]
+    assert "max |da| 0.95" in value and "brachioradialis" in value and "at t = 0.9" in value
+    assert "active capacity 1.0 % of F0" in value
+    table = cmp.j1_j2_differences(acts).set_index(["k", "muscle"])
+    row = table.loc[(4, "brachioradialis")]
+    a_j1 = claims_curves()[cmp.J1]["brachioradialis"]
+    a_k4 = claims_curves()[HILL[3]]["brachioradialis"].copy()
+    f_j1, f_k4 = a_j1.copy(), a_k4.copy()
+    near = np.isin(np.round(T, 2), [0.9, 0.91])
+    a_k4[near] = 1.0
+    f_j1[near] *= 0.01
+    f_k4[near] = 0.01
+    assert row["rms_activation"] == pytest.approx(np.sqrt(np.mean((a_k4 - a_j1) ** 2)), rel=1e-9)
+    assert row["rms_normalised_force"] == pytest.approx(np.sqrt(np.mean((f_k4 - f_j1) ** 2)), rel=1e-9)
+    assert row["max_activation_capacity"] == pytest.approx(0.01)
+    # The activation measure is available, and the threshold is configurable.
+    by_activation = cmp.paper_claims(acts, cohort, metrics, c1_quantity="activation").set_index("claim")
+    assert by_activation.loc["C1", "value"].startswith("worst RMS activation")
+    strict = cmp.paper_claims(acts, cohort, metrics, little_threshold=1e-4).set_index("claim")
+    assert not strict.loc["C1", "holds"]
+    with pytest.raises(ValueError, match="c1_quantity"):
+        cmp.paper_claims(acts, cohort, metrics, c1_quantity="force")
+
+
+def test_c1_leaves_zero_capacity_rows_out():
+    acts, cohort = near_zero_capacity_table()
+    hit = (acts["time_s"] == 0.5) & (acts["muscle"] == "biceps")
+    acts.loc[hit & (acts["criterion"] == HILL[0]), "activation"] = 0.9  # undetermined: must not count
+    acts.loc[hit, "status"] = "zero_capacity"
+    table = cmp.j1_j2_differences(acts).set_index(["k", "muscle"])
+    assert table.loc[(1, "biceps"), "max_activation"] < 0.05
+    assert table.loc[(1, "biceps"), "n_frames"] == T.size - 1
+
+
+def test_flexor_coactivation_by_hand():
+    t = np.array([0.0, 0.01, 0.02, 0.03])
+    curves = {cmp.J1: {"biceps": np.array([0.3, 0.1, 0.2, 0.5]), "brachioradialis": np.array([0.1, 0.2, 0.0, 0.9]),
+                       "triceps": np.zeros(4)}}
+    status = {cmp.J1: np.array(["optimal", "optimal", "optimal", "infeasible"], dtype=object)}
+    acts = activation_table(curves, t=t, status=status)
+    assert cmp.flexor_coactivation(acts, method="global", criterion=cmp.J1) == pytest.approx((0.1 + 0.1 + 0.0) / 3)
+
+
+def test_c2_uses_flexor_load_sharing_and_reports_falconer_winter():
+    # Triceps identical under every k: the Falconer-Winter index ties across k (as on the real run) while
+    # biceps + brachioradialis share the load most at k = 4. The old C2 (highest FW index) failed here.
+    curves = claims_curves()
+    for c in curves.values():
+        c["triceps"] = 0.004 * bump(T)
+    acts = activation_table(curves)
+    _, cohort = emg_tables(EMG_MEANS, n_participants=3)
+    metrics = cmp.comparison_metrics(acts, None, cohort, **SETTINGS)
+    fw = [cmp.coactivation_index(acts, method="global", criterion=h) for h in HILL]
+    sharing = [cmp.flexor_coactivation(acts, method="global", criterion=h) for h in HILL]
+    assert np.ptp(fw) < 0.05 and int(np.argmax(sharing)) == 3
+    c2 = cmp.paper_claims(acts, cohort, metrics).set_index("claim").loc["C2"]
+    assert c2["holds"]
+    assert "co-activation biceps+brachioradialis" in c2["value"] and "Falconer-Winter" in c2["value"]
+    assert f"k4 {sharing[3]:.4f}" in c2["value"]

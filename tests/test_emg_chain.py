@@ -271,3 +271,89 @@ def test_dc_removal_on_the_real_emg_export() -> None:
         plain = signal.sosfiltfilt(signal.butter(4, [20, 120], "bandpass", fs=fs, output="sos"), raw)
         inner = slice(int(fs), -int(fs))
         np.testing.assert_allclose(filtered[inner], plain[inner], atol=1e-3 * np.std(filtered))
+
+
+# ---- moving RMS: accuracy on long signals, edge policies, shapes ---------------------------------------
+
+def direct_rms(x: np.ndarray, w: int, edge: str, indices: np.ndarray) -> np.ndarray:
+    """Each window's mean square summed exactly (math.fsum) from the definition, at the given samples."""
+    import math
+
+    n, half = len(x), w // 2
+    out = np.empty(len(indices))
+    for k, i in enumerate(indices):
+        lo, hi = i - half, i + half + 1
+        if edge == "reflect":  # d c b | a b c d | c b a
+            values = [x[abs(j) if j < n else 2 * (n - 1) - j] ** 2 for j in range(lo, hi)]
+        elif edge == "nan" and (lo < 0 or hi > n):
+            out[k] = np.nan
+            continue
+        else:
+            values = [v * v for v in x[max(lo, 0):min(hi, n)]]
+        out[k] = math.sqrt(math.fsum(values) / len(values))
+    return out
+
+
+@pytest.mark.parametrize("edge", ["shortened", "nan", "reflect"])
+def test_moving_rms_is_exact_on_a_one_hour_signal_with_offset_and_dynamic_range(edge: str) -> None:
+    # One hour at 256 Hz: a large DC offset, then a loud burst, then near-silence, then exact zeros.
+    # A running sum (cumulative sum, or add-new-subtract-old as in uniform_filter1d) loses up to
+    # 1e-5..1e-2 relative in the quiet part here; the envelope must stay at rounding level.
+    n = int(3600 * FS)
+    rng = np.random.default_rng(11)
+    x = np.concatenate([
+        1000.0 + 0.2 * rng.standard_normal(n // 4),
+        50.0 * rng.standard_normal(n // 4),
+        1e-3 * rng.standard_normal(n // 4),
+        np.zeros(n - 3 * (n // 4)),
+    ])
+    got = emg.moving_rms(x, FS, 0.1, edge)
+    assert got.shape == x.shape and got.dtype == np.float64
+    q = n // 4
+    indices = np.r_[np.arange(30), np.arange(n - 30, n), rng.integers(0, n, 2000),
+                    np.arange(q - 30, q + 30), np.arange(2 * q - 30, 2 * q + 400), np.arange(3 * q - 30, 3 * q + 30)]
+    expected = direct_rms(x, 25, edge, indices)
+    assert np.array_equal(np.isnan(got[indices]), np.isnan(expected))
+    ok = ~np.isnan(expected)
+    np.testing.assert_allclose(got[indices][ok], expected[ok], rtol=1e-12, atol=0)
+    # Windows holding only zeros give exactly 0 (no rounding residue from a running sum).
+    inner_zero = slice(3 * q + 12, n - 12)
+    assert np.all(got[inner_zero] == 0.0)
+
+
+@pytest.mark.parametrize("edge", ["shortened", "nan", "reflect"])
+def test_moving_rms_edge_policies_against_pandas_and_a_direct_loop(edge: str) -> None:
+    x = noisy_emg(400, seed=5)
+    w, half = 25, 12
+    if edge == "reflect":
+        expected = pandas_rms(np.pad(x, half, mode="reflect"), w, w)[half:-half]
+    else:
+        expected = pandas_rms(x, w, 1 if edge == "shortened" else w)
+    got = emg.moving_rms(x, FS, 0.1, edge)
+    assert np.array_equal(np.isnan(got), np.isnan(expected))
+    ok = ~np.isnan(expected)
+    np.testing.assert_allclose(got[ok], expected[ok], rtol=1e-12, atol=0)
+    every = np.arange(len(x))
+    np.testing.assert_allclose(got[ok], direct_rms(x, w, edge, every)[ok], rtol=1e-13, atol=0)
+
+
+@pytest.mark.parametrize("edge", ["shortened", "nan", "reflect"])
+def test_moving_rms_works_along_the_last_axis_and_on_the_shortest_signals(edge: str) -> None:
+    rng = np.random.default_rng(2)
+    block = rng.standard_normal((2, 3, 300))
+    got = emg.moving_rms(block, FS, 0.1, edge)
+    for i in range(2):
+        for j in range(3):
+            np.testing.assert_array_equal(got[i, j], emg.moving_rms(block[i, j], FS, 0.1, edge))
+    # A signal exactly one window long (25 samples), and windows of 3 samples (the smallest allowed).
+    for x, window_s in ((rng.standard_normal(25), 0.1), (rng.standard_normal(7), 3 / FS)):
+        w = emg.rms_window_samples(window_s, FS)
+        expected = direct_rms(x, w, edge, np.arange(len(x)))
+        result = emg.moving_rms(x, FS, window_s, edge)
+        assert np.array_equal(np.isnan(result), np.isnan(expected))
+        np.testing.assert_allclose(result[~np.isnan(result)], expected[~np.isnan(expected)], rtol=1e-13)
+    # Input is not modified, and float32 or integer input is computed in float64.
+    x = rng.standard_normal(100).astype(np.float32)
+    before = x.copy()
+    assert emg.moving_rms(x, FS, 0.1, edge).dtype == np.float64
+    np.testing.assert_array_equal(x, before)

@@ -255,3 +255,91 @@ def test_save_figure_and_figures_config_refuse_bad_settings(tmp_path):
         pl.validate_figures_config({"dpi": 0, "formats": ["png"]})
     assert pl.validate_figures_config({"dpi": 300, "formats": ["png", "svg"]}) == {"dpi": 300,
                                                                                    "formats": ["png", "svg"]}
+
+
+# ------------------------------------------------------------- zero / near-zero capacity (real statuses)
+
+def capacity_case() -> tuple[pd.DataFrame, pd.DataFrame]:
+    """Brachioradialis with no capacity at 0.95-1.05 s and 2 % of F0 at 0.90-0.94 and 1.06-1.10 s, where
+    k = 4 drives it to activation 1 (as on the real run). Statuses as solvers.solve writes them."""
+    acts = activations({"global": 0.0})
+    acts["status"] = "optimal"
+    t = acts["time_s"].round(2)
+    br = acts["muscle"] == "brachioradialis"
+    zero = br & t.between(0.95, 1.05)
+    near = br & (t.between(0.90, 0.94) | t.between(1.06, 1.10))
+    acts.loc[zero, ["activation", "normalised_force", "force_N"]] = 0.0
+    acts.loc[zero, "status"] = "zero_capacity"
+    acts.loc[near & (acts["criterion"] == "hill_langmuir_k4"), "activation"] = 1.0
+    capacity = np.where(zero, 0.0, np.where(near, 0.02, 1.0))
+    acts["normalised_force"] = acts["activation"] * capacity
+    acts["force_N"] = 1000 * acts["normalised_force"]
+    frames = acts[acts["criterion"] == cmp.J1][["time_s", "muscle"]].copy()
+    frames["active_capacity_N"] = 1000 * capacity[(acts["criterion"] == cmp.J1).to_numpy()]
+    frames["max_isometric_force_N"] = 1000.0
+    return acts, frames
+
+
+def test_zero_capacity_rows_are_gaps_and_low_capacity_frames_are_shaded():
+    acts, frames = capacity_case()
+    for kwargs in ({"frames": frames}, {}):  # capacity from the frames table, or recovered from the criteria
+        fig = pl.plot_predicted_activations(acts, **kwargs)
+        brachio = data_axes(fig)[1]
+        k4 = brachio.get_lines()[len(CRITERIA) - 1].get_ydata()  # criterion lines come first
+        t = np.round(T, 2)
+        assert np.all(np.isnan(k4[(t >= 0.95) & (t <= 1.05)]))   # undetermined: gaps, not 0
+        assert np.all(np.isfinite(k4[(t < 0.95) | (t > 1.05)]))
+        spans = brachio.patches
+        assert len(spans) == 1                                    # one run 0.90-1.10 s
+        x0, x1 = spans[0].get_x(), spans[0].get_x() + spans[0].get_width()
+        assert x0 == pytest.approx(0.895) and x1 == pytest.approx(1.105)
+        assert not data_axes(fig)[0].patches                     # biceps has full capacity
+        labels = [t.get_text() for t in fig.legends[0].get_texts()]
+        assert "active capacity < 5 % of F0" in labels
+        assert_no_overlapping_text(fig)
+
+
+def test_y_axis_is_limited_to_the_rest_and_says_so():
+    acts, frames = capacity_case()
+    fig = pl.plot_predicted_activations(acts, frames=frames)
+    brachio = data_axes(fig)[1]
+    outside = 0.02 * 5 * 2 * 1.0  # k = 4 brachioradialis peak away from the shaded frames (sin^2 <= 1)
+    top = brachio.get_ylim()[1]
+    assert top < 0.5 and top >= outside                          # 1.0 no longer sets the axis
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    note = [lab for lab in labels if lab.startswith("brachioradialis: y-axis cut")]
+    assert note and "values up to 1.00" in note[0]
+    markers = [ln for ln in brachio.get_lines() if ln.get_marker() == "^" and len(ln.get_xdata())]
+    assert markers and np.allclose(markers[0].get_ydata(), top)  # every clipped point is marked
+    assert len(markers[0].get_xdata()) == 10
+    free = pl.plot_predicted_activations(acts, frames=frames, limit_y=False)
+    assert data_axes(free)[1].get_ylim()[1] >= 1.0
+    fig5 = pl.plot_prediction_vs_emg(acts, cohort_summary(), frames=frames)
+    assert data_axes(fig5)[1].get_ylim()[1] < 0.5
+    assert any(t.get_text().startswith("brachioradialis: y-axis cut") for t in fig5.legends[0].get_texts())
+    assert_no_overlapping_text(fig5)
+
+
+def test_capacity_is_recovered_from_the_criteria_without_the_frames_table():
+    acts, frames = capacity_case()
+    recovered = pl.active_capacity_fraction(acts).to_numpy()
+    exact = pl.active_capacity_fraction(acts, frames=frames).to_numpy()
+    known = np.isfinite(recovered)
+    # Unidentifiable only where every criterion gives the same activation (here a = 0 at t = 0 and 2 s).
+    assert (~known).sum() == 6
+    assert recovered[known] == pytest.approx(exact[known], abs=1e-9)
+
+
+def test_objective_functions_figure_uses_the_criteria_module():
+    from elbowsim.criteria import HillLangmuir, SumSquaredActivation
+
+    fig = pl.plot_objective_functions(half_saturation=0.4)
+    corrected, printed = data_axes(fig)
+    x = corrected.get_lines()[0].get_xdata()
+    frames = pl._criterion_curve  # the helper evaluates Criterion.objective on one muscle with F0 = 1
+    assert corrected.get_lines()[0].get_ydata() == pytest.approx(frames(SumSquaredActivation(), x))
+    for k, line in zip((1, 2, 3, 4), corrected.get_lines()[1:], strict=True):
+        assert line.get_ydata() == pytest.approx(frames(HillLangmuir(k, 0.4), x))
+        assert line.get_ydata()[np.argmin(np.abs(x - 0.4))] == pytest.approx(0.5)
+    for k, line in zip((1, 2, 3, 4), printed.get_lines()[1:], strict=True):
+        assert line.get_ydata() == pytest.approx(1 / (1 + (x / 2) ** k))

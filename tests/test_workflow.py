@@ -7,6 +7,7 @@ do, or reruns, in that copy. Marked slow: it is the longest part of the suite (a
 from __future__ import annotations
 
 import filecmp
+import gzip
 import os
 import shutil
 import signal
@@ -82,8 +83,10 @@ def test_key_numbers_equal_committed_expectation(demo_run):
     assert (merged["_merge"] == "both").all(), merged[merged["_merge"] != "both"]
     for quantity, tol in TOLERANCE.items():
         part = merged[merged["quantity"] == quantity]
+        both_nan = part["value_got"].isna() & part["value_expected"].isna()
         diff = (part["value_got"] - part["value_expected"]).abs()
-        assert (diff <= tol).all(), part[diff > tol]
+        ok = both_nan | (diff <= tol)
+        assert ok.all(), part[~ok]
 
 
 def test_noop_rerun_does_nothing(demo_run):
@@ -95,11 +98,20 @@ def test_noop_rerun_does_nothing(demo_run):
     print(f"no-op dry run: {noop:.1f} s ({100 * noop / seconds:.1f} % of the cold run)")
 
 
+def edit_one_sample(path: Path) -> None:
+    """Change one EMG value of a gzipped export in place (only in the test's copy of the raw data)."""
+    lines = gzip.decompress(path.read_bytes()).split(b"\r\n")
+    fields = lines[100].split(b"\t")
+    fields[1] = repr(float(fields[1]) + 0.001).encode()
+    lines[100] = b"\t".join(fields)
+    path.write_bytes(gzip.compress(b"\r\n".join(lines), mtime=0))
+
+
 def test_editing_one_raw_file_reruns_only_that_participant(demo_run):
     work, _ = demo_run
     trials = pd.read_csv(work / "data/raw/demo/trials.csv")
     raw = work / "data/raw/demo" / trials.loc[trials["participant"] == "P03", "file"].iloc[0]
-    os.utime(raw, None)
+    edit_one_sample(raw)
     jobs = planned_jobs(work)
     assert jobs.get("emg_participant") == 1
     assert jobs.get("emg_cohort") == 1
@@ -109,8 +121,8 @@ def test_editing_one_raw_file_reruns_only_that_participant(demo_run):
 
 def test_editing_a_model_parameter_reruns_no_emg_job(demo_run):
     work, _ = demo_run
-    jobs = planned_jobs(work, "--config", "model={'force_velocity': {'c': 3.0, 'v0_L0_per_s': 10.0, "
-                                          "'eccentric': 'continuous'}}")
+    (work / "config" / "changed-c.yaml").write_text("model:\n  force_velocity: {c: 3.0}\n")
+    jobs = planned_jobs(work, "--configfile", "config/changed-c.yaml")
     assert "emg_participant" not in jobs and "emg_cohort" not in jobs
     assert {"model_frames", "optimise", "compare", "report_notebook", "report_html"} <= set(jobs)
 
@@ -137,14 +149,22 @@ def test_two_cold_runs_give_identical_tables_and_figures(demo_run, tmp_path):
     assert not different
 
 
-def test_killed_run_restarts_and_completes(demo_run):
+def test_killed_run_restarts_and_completes(demo_run, tmp_path):
     work, _ = demo_run
-    proc = subprocess.Popen([SNAKEMAKE, "--cores", "2", "--forcerun", "emg_participant"], cwd=work,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    time.sleep(8)
+    snakemake(work, "--cores", "2")
+    before = tmp_path / "before"
+    shutil.copytree(work / "results" / "demo" / "emg", before)
+    for stage in ("results/demo/emg", "results/demo/comparison", "results/demo/report", "report"):
+        shutil.rmtree(work / stage)
+    proc = subprocess.Popen([SNAKEMAKE, "--cores", "2"], cwd=work, stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)
+    time.sleep(10)  # part-way through the participants' EMG jobs
     os.killpg(proc.pid, signal.SIGKILL)
     proc.wait()
+    assert not (work / "report/demo/index.html").exists()
     snakemake(work, "--unlock")  # a killed Snakemake leaves its lock; the README says so
     snakemake(work, "--cores", "2")
     assert "Nothing to be done" in (lambda p: p.stdout + p.stderr)(snakemake(work, "-n"))
     assert not list((work / "results").rglob("*.partial"))
+    for path in sorted(before.rglob("*.csv")):
+        assert filecmp.cmp(path, work / "results/demo/emg" / path.relative_to(before), shallow=False), path

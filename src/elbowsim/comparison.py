@@ -9,8 +9,11 @@ Conventions used throughout (see docs/comparison.md):
   lies on the grid.
 - ``lag_s`` is the shift applied to the EMG (positive = EMG moved later, i.e. EMG leads the prediction)
   that maximises the Pearson correlation of the overlapping samples within ``+/- lag_search_s``.
-- Frames whose optimisation status is not ``optimal`` carry no trusted activation: they become NaN and
-  every metric uses only samples where both curves are finite (``n_samples`` says how many).
+- A row is *solved* when its status is in :data:`SOLVED_STATUSES` (optimal, optimal_inaccurate,
+  local_optimum, zero_capacity) and a *frame* is solved when none of its rows has another status. Frames
+  not solved carry no trusted activation: they become NaN, and so do ``zero_capacity`` rows (a muscle
+  without active capacity has an undetermined activation). Every metric uses only samples where both
+  curves are finite (``n_samples`` says how many).
 """
 
 from __future__ import annotations
@@ -26,7 +29,13 @@ import pandas as pd
 from scipy import stats
 
 J1 = "sum_squared_activation"
-OPTIMAL_STATUS = "optimal"
+# The one definition of a solved row, used by metrics, claims, the solver comparison and the figures.
+# ``zero_capacity`` marks a muscle without active capacity in a solved frame (activation undetermined).
+ZERO_CAPACITY_STATUS = "zero_capacity"
+SOLVED_STATUSES = frozenset({"optimal", "optimal_inaccurate", "local_optimum", ZERO_CAPACITY_STATUS})
+# SLSQP is worse than the global optimum when its objective exceeds it by more than this, absolute for
+# objectives up to 1 and relative above: gap > OBJECTIVE_TOL * max(1, |objective_global|).
+OBJECTIVE_TOL = 1e-9
 # Curves whose range is below this are constant: correlation and onset are undefined (NaN), not noise.
 FLAT_RANGE = 1e-9
 REPEATED_MEASURES = ("friedman", "mixedlm")
@@ -266,8 +275,23 @@ def hill_criterion(k: int) -> str:
     return f"hill_langmuir_k{k}"
 
 
-def predicted_activation_table(activations: pd.DataFrame, *, method: str, criterion: str) -> pd.DataFrame:
-    """Wide table time_s x muscle of one criterion's activations; non-optimal frames are NaN."""
+def solved_rows(status: pd.Series) -> pd.Series:
+    """True where a row's status is one of :data:`SOLVED_STATUSES`."""
+    return status.astype(str).isin(SOLVED_STATUSES)
+
+
+def solved_frames(table: pd.DataFrame) -> pd.Series:
+    """Per ``time_s`` of one method/criterion table: True when none of the frame's rows is unsolved."""
+    return solved_rows(table["status"]).groupby(table["time_s"]).all().sort_index()
+
+
+def determined_rows(table: pd.DataFrame) -> pd.Series:
+    """Rows whose value is trusted: the frame is solved and the muscle is not ``zero_capacity``."""
+    frame_ok = solved_rows(table["status"]).groupby(table["time_s"]).transform("all")
+    return frame_ok & (table["status"].astype(str) != ZERO_CAPACITY_STATUS)
+
+
+def _selection(activations: pd.DataFrame, method: str, criterion: str) -> pd.DataFrame:
     sel = activations[(activations["method"] == method) & (activations["criterion"] == criterion)]
     if sel.empty:
         raise ValueError(f"activations table has no rows for method {method!r} and criterion {criterion!r} "
@@ -275,8 +299,24 @@ def predicted_activation_table(activations: pd.DataFrame, *, method: str, criter
                          f"{sorted(activations['criterion'].unique())}); check config methods and criteria")
     if sel.duplicated(["time_s", "muscle"]).any():
         raise ValueError(f"activations table has duplicate (time_s, muscle) rows for {method}/{criterion}")
-    values = sel["activation"].astype(float).where(sel["status"] == OPTIMAL_STATUS)
-    return sel.assign(activation=values).pivot(index="time_s", columns="muscle", values="activation").sort_index()
+    return sel
+
+
+def predicted_table(activations: pd.DataFrame, *, method: str, criterion: str,
+                    value: str = "activation") -> pd.DataFrame:
+    """Wide table time_s x muscle of one column (``activation``, ``normalised_force``, ``force_N``...)
+    of one criterion; unsolved frames and ``zero_capacity`` rows are NaN (see :func:`determined_rows`)."""
+    sel = _selection(activations, method, criterion)
+    if value not in sel.columns:
+        raise ValueError(f"activations table lacks column {value!r}; it has {list(sel.columns)}")
+    values = sel[value].astype(float).where(determined_rows(sel))
+    return sel.assign(**{value: values}).pivot(index="time_s", columns="muscle", values=value).sort_index()
+
+
+def predicted_activation_table(activations: pd.DataFrame, *, method: str, criterion: str) -> pd.DataFrame:
+    """Wide table time_s x muscle of one criterion's activations; unsolved frames and zero-capacity rows
+    are NaN."""
+    return predicted_table(activations, method=method, criterion=criterion, value="activation")
 
 
 def _emg_wide(table: pd.DataFrame, name: str) -> pd.DataFrame:
@@ -485,25 +525,40 @@ def criteria_tests(metrics: pd.DataFrame, *, method: str = "friedman",
 # -------------------------------------------------------------------------------- solver comparison
 
 def _per_frame(table: pd.DataFrame) -> pd.DataFrame:
-    """One row per frame: objective, status (optimal only if every muscle row says so), certified gap."""
+    """One row per frame: objective, solved (no row unsolved), infeasible, certified gap."""
     g = table.groupby("time_s")
     frame = pd.DataFrame({"objective": g["objective"].first().astype(float),
-                          "optimal": g["status"].agg(lambda s: bool((s == OPTIMAL_STATUS).all()))})
+                          "solved": solved_frames(table),
+                          "infeasible": g["status"].agg(lambda s: bool((s.astype(str) == "infeasible").any()))})
     if "certified_gap" in table.columns:
         frame["certified_gap"] = g["certified_gap"].first().astype(float)
     return frame
 
 
-def solver_comparison(activations: pd.DataFrame, *, activation_tol: float = 1e-4,
-                      objective_tol: float = 1e-9) -> pd.DataFrame:
-    """Per criterion: how often the paper's SLSQP differs from the certified global optimum.
+def _median(x: np.ndarray) -> float:
+    return float(np.median(x)) if len(x) else float("nan")
 
-    Frames compared are those where the global solve is optimal. A frame differs when SLSQP is not
-    optimal there, or some muscle's activation differs by more than ``activation_tol``, or the SLSQP
-    objective exceeds the global one by more than ``objective_tol``. The objective gap is
-    slsqp - global on frames where both are optimal.
+
+def _max(x: np.ndarray) -> float:
+    return float(np.max(x)) if len(x) else float("nan")
+
+
+def solver_comparison(activations: pd.DataFrame, *, activation_tol: float = 1e-4,
+                      objective_tol: float = OBJECTIVE_TOL) -> pd.DataFrame:
+    """Per criterion: how the paper's SLSQP compares with the certified global optimum.
+
+    Frames and rows are solved as in :data:`SOLVED_STATUSES`. Frames compared (``n_frames_compared``) are
+    those the global method solved; ``n_both_solved`` of them SLSQP solved too (``local_optimum``), and on
+    those the objective gap is
+    ``objective_slsqp - objective_global`` and SLSQP is **worse** when the gap exceeds
+    ``objective_tol * max(1, |objective_global|)`` (absolute up to 1, relative above), **better** when it
+    is below minus that (would contradict the certificate). ``n_slsqp_failed``: frames the global method
+    solved but SLSQP did not (``slsqp_failed`` or missing). Activation differences are over compared
+    frames and muscles with capacity (``zero_capacity`` rows left out). A frame **differs** when SLSQP
+    failed, is worse, or some activation differs by more than ``activation_tol``.
     """
     _require_columns(activations, ACTIVATION_COLUMNS, "activations")
+    objective_tol = _positive(objective_tol, "objective_tol")
     methods = set(activations["method"].unique())
     if not {"global", "slsqp"} <= methods:
         raise ValueError(f"activations table must hold both methods 'global' and 'slsqp' for the solver "
@@ -515,33 +570,48 @@ def solver_comparison(activations: pd.DataFrame, *, activation_tol: float = 1e-4
         if g.empty or s.empty:
             raise ValueError(f"criterion {criterion!r} lacks {'global' if g.empty else 'slsqp'} rows in the "
                              "activations table")
-        ga = g.pivot(index="time_s", columns="muscle", values="activation").sort_index()
-        sa = s.pivot(index="time_s", columns="muscle", values="activation").reindex_like(ga)
+        ga = predicted_table(sub, method="global", criterion=criterion)
+        sa = predicted_table(sub, method="slsqp", criterion=criterion).reindex_like(ga)
         gf = _per_frame(g)
         sf = _per_frame(s).reindex(gf.index)
-        compared = gf["optimal"].to_numpy(dtype=bool)
-        slsqp_ok = sf["optimal"].eq(True).to_numpy(dtype=bool)  # frames SLSQP never wrote count as failed
-        both = compared & slsqp_ok
+        global_ok = gf["solved"].to_numpy(dtype=bool)
+        slsqp_ok = sf["solved"].eq(True).to_numpy(dtype=bool)  # frames SLSQP never wrote count as failed
+        both = global_ok & slsqp_ok
+        failed = global_ok & ~slsqp_ok
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
             da = np.nanmax(np.abs(sa.to_numpy(dtype=float) - ga.to_numpy(dtype=float)), axis=1)
-        gap = sf["objective"].to_numpy(dtype=float) - gf["objective"].to_numpy(dtype=float)
-        differs = compared & (~slsqp_ok | (da > activation_tol) | (gap > objective_tol))
-        n_compared = int(compared.sum())
-        gaps = gap[both]
+        da = np.where(np.isfinite(da), da, 0.0)  # a frame with every muscle at zero capacity: no difference
+        g_obj = gf["objective"].to_numpy(dtype=float)
+        gap = sf["objective"].to_numpy(dtype=float) - g_obj
+        tol = objective_tol * np.maximum(1.0, np.abs(g_obj))
+        worse = both & (gap > tol)
+        better = both & (gap < -tol)
+        act_differ = both & (da > activation_tol)
+        differs = failed | worse | act_differ
+        n_compared = int(both.sum())
+        n_global = int(global_ok.sum())
         rows.append({
             "criterion": criterion,
             "n_frames": len(gf.index),
-            "n_frames_compared": n_compared,
-            "n_global_not_optimal": int((~compared).sum()),
-            "n_slsqp_not_optimal": int((compared & ~slsqp_ok).sum()),
+            "n_infeasible": int(gf["infeasible"].sum()),
+            "n_global_not_solved": int((~global_ok).sum()),
+            "n_frames_compared": n_global,
+            "n_both_solved": n_compared,
+            "n_slsqp_failed": int(failed.sum()),
+            "n_slsqp_worse": int(worse.sum()),
+            "share_slsqp_worse": float(worse.sum() / n_compared) if n_compared else float("nan"),
+            "n_slsqp_better": int(better.sum()),
+            "median_objective_gap": _median(gap[both]),
+            "max_objective_gap": _max(gap[both]),
+            "median_objective_gap_worse": _median(gap[worse]),
+            "n_frames_activation_differ": int(act_differ.sum()),
+            "max_activation_difference": _max(da[both]),
+            "median_activation_difference": _median(da[both]),
             "n_frames_differ": int(differs.sum()),
-            "share_differ": float(differs.sum() / n_compared) if n_compared else float("nan"),
-            "max_activation_difference": float(np.max(da[both])) if both.any() else float("nan"),
-            "median_objective_gap": float(np.median(gaps)) if len(gaps) else float("nan"),
-            "max_objective_gap": float(np.max(gaps)) if len(gaps) else float("nan"),
-            "max_certified_gap": (float(gf.loc[gf["optimal"], "certified_gap"].max())
-                                  if "certified_gap" in gf.columns and compared.any() else float("nan")),
+            "share_differ": float(differs.sum() / n_global) if n_global else float("nan"),
+            "max_certified_gap": (float(gf.loc[gf["solved"], "certified_gap"].max())
+                                  if "certified_gap" in gf.columns and global_ok.any() else float("nan")),
         })
     return pd.DataFrame(rows)
 
@@ -557,14 +627,14 @@ CLAIM_STATEMENTS = {
 
 
 def coactivation_index(activations: pd.DataFrame, *, method: str, criterion: str) -> float:
-    """Mean over optimal frames of the Falconer & Winter (1985) index 2 M_antagonist / (M_ag + M_antag).
+    """Mean over solved frames of the Falconer & Winter (1985) index 2 M_antagonist / (M_ag + M_antag).
 
     Per frame, M_ag is the summed moment (``moment_Nm``) of the muscles acting in the direction of the
     net muscle moment and M_antag the summed magnitude of those acting against it; 0 = no antagonist
     activity, 1 = equal and opposite. Frames with no muscle moment are left out.
     """
-    sel = activations[(activations["method"] == method) & (activations["criterion"] == criterion)]
-    sel = sel[sel.groupby("time_s")["status"].transform(lambda s: (s == OPTIMAL_STATUS).all())]
+    sel = _selection(activations, method, criterion)
+    sel = sel[solved_rows(sel["status"]).groupby(sel["time_s"]).transform("all")]
     moments = sel.pivot(index="time_s", columns="muscle", values="moment_Nm").to_numpy(dtype=float)
     positive = np.where(moments > 0, moments, 0.0).sum(axis=1)
     negative = np.where(moments < 0, -moments, 0.0).sum(axis=1)
@@ -573,6 +643,22 @@ def coactivation_index(activations: pd.DataFrame, *, method: str, criterion: str
     if not keep.any():
         return float("nan")
     return float(np.mean(2.0 * np.minimum(positive, negative)[keep] / total[keep]))
+
+
+def flexor_coactivation(activations: pd.DataFrame, *, method: str, criterion: str,
+                        muscles: Sequence[str] = ("biceps", "brachioradialis")) -> float:
+    """Load sharing between synergists: cycle mean of min(a_1, a_2) of the two ``muscles``.
+
+    The common area of the two activation curves divided by the cycle time (Winter's co-contraction
+    overlap, without normalisation): 0 when either muscle is silent, large when both work together.
+    Averaged over frames where both activations are determined (solved, not ``zero_capacity``).
+    """
+    if len(muscles) != 2:
+        raise ValueError(f"flexor_coactivation needs exactly two muscles, got {list(muscles)}")
+    wide = predicted_activation_table(activations, method=method, criterion=criterion)
+    _require_muscles(wide, muscles, "C2")
+    both = np.minimum(wide[muscles[0]].to_numpy(dtype=float), wide[muscles[1]].to_numpy(dtype=float))
+    return float(np.nanmean(both)) if np.isfinite(both).any() else float("nan")
 
 
 def _require_criteria(activations: pd.DataFrame, method: str, names: Iterable[str], claim: str) -> None:
@@ -589,14 +675,66 @@ def _require_muscles(table: pd.DataFrame, names: Iterable[str], claim: str) -> N
         raise ValueError(f"claim {claim} needs muscles {missing}; add them to model.active_muscles")
 
 
+C1_QUANTITIES = ("normalised_force", "activation")
+_C1_TEXT = {"rms_normalised_force": "the muscle force normalised by F0", "rms_activation": "the activation"}
+
+
+def _rms(x: np.ndarray) -> float:
+    x = x[np.isfinite(x)]
+    return float(np.sqrt(np.mean(x * x))) if len(x) else float("nan")
+
+
+def j1_j2_differences(activations: pd.DataFrame, *, method: str = "global",
+                      ks: Sequence[int] = (1, 2, 3, 4)) -> pd.DataFrame:
+    """J1 against each J2,k, per muscle: RMS over the cycle of the activation and normalised-force
+    differences and the largest activation difference with where it occurs.
+
+    Frames are those determined under both criteria (solved, muscle not ``zero_capacity``). Columns:
+    ``k``, ``muscle``, ``n_frames``, ``rms_activation``, ``rms_normalised_force`` (F/F0; NaN without a
+    ``normalised_force`` column), ``max_activation``, ``max_activation_time_s`` and
+    ``max_activation_capacity``: the muscle's active capacity there as a fraction of F0, recovered exactly
+    as (difference in F/F0) / (difference in activation) since the passive force is the same for both.
+    """
+    base_a = predicted_table(activations, method=method, criterion=J1)
+    has_force = "normalised_force" in activations.columns
+    base_f = predicted_table(activations, method=method, criterion=J1, value="normalised_force") \
+        if has_force else None
+    rows = []
+    for k in ks:
+        other_a = predicted_table(activations, method=method, criterion=hill_criterion(k)).reindex_like(base_a)
+        other_f = (predicted_table(activations, method=method, criterion=hill_criterion(k),
+                                   value="normalised_force").reindex_like(base_f) if has_force else None)
+        for muscle in base_a.columns:
+            da = (other_a[muscle] - base_a[muscle]).to_numpy(dtype=float)
+            df = ((other_f[muscle] - base_f[muscle]).to_numpy(dtype=float) if has_force
+                  else np.full(da.shape, np.nan))
+            df = np.where(np.isfinite(da), df, np.nan)
+            finite = np.isfinite(da)
+            if finite.any():
+                i = int(np.nanargmax(np.abs(da)))
+                peak, at = float(abs(da[i])), float(base_a.index[i])
+                capacity = float(df[i] / da[i]) if peak > 1e-9 and np.isfinite(df[i]) else float("nan")
+            else:
+                peak = at = capacity = float("nan")
+            rows.append({"k": k, "muscle": muscle, "n_frames": int(finite.sum()), "rms_activation": _rms(da),
+                         "rms_normalised_force": _rms(df), "max_activation": peak, "max_activation_time_s": at,
+                         "max_activation_capacity": capacity})
+    return pd.DataFrame(rows)
+
+
 def paper_claims(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metrics: pd.DataFrame, *,
                  method: str = "global", mid_range_s: tuple[float, float] = (0.5, 1.5),
-                 little_threshold: float = 0.05, silent_threshold: float = 0.01) -> pd.DataFrame:
+                 little_threshold: float = 0.05, silent_threshold: float = 0.01,
+                 c1_quantity: str = "normalised_force",
+                 sharing_muscles: Sequence[str] = ("biceps", "brachioradialis")) -> pd.DataFrame:
     """The paper's claims C1-C4, each measured on the data (definitions in docs/comparison.md).
 
     Columns: ``claim``, ``statement``, ``quantity`` (what was measured), ``value`` (the numbers, as text),
     ``holds`` (bool), ``method``. ``metrics`` are the cohort rows of :func:`comparison_metrics` for this
-    ``method``; mean activations are over optimal frames of the whole cycle.
+    ``method``; mean activations are over the determined frames of the whole cycle (solved frames,
+    ``zero_capacity`` rows left out). ``c1_quantity``: ``normalised_force`` (default; F/F0, what the
+    criteria see) or ``activation``; C1 holds when the worst per-muscle RMS difference over the cycle is
+    <= ``little_threshold``. C2's co-activation is :func:`flexor_coactivation` of ``sharing_muscles``.
     """
     _require_columns(activations, ACTIVATION_COLUMNS, "activations")
     _require_columns(cohort_summary, COHORT_COLUMNS, "cohort summary")
@@ -606,6 +744,11 @@ def paper_claims(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metric
         raise ValueError(f"mid_range_s must be (start, end) with start < end, got {mid_range_s}")
     little_threshold = _positive(little_threshold, "little_threshold")
     silent_threshold = _positive(silent_threshold, "silent_threshold")
+    if c1_quantity not in C1_QUANTITIES:
+        raise ValueError(f"c1_quantity: must be one of {list(C1_QUANTITIES)}, got {c1_quantity!r}")
+    if c1_quantity == "normalised_force" and "normalised_force" not in activations.columns:
+        raise ValueError("activations table lacks column 'normalised_force' needed for C1 "
+                         "(c1_quantity='normalised_force'); re-run the optimisation stage or use 'activation'")
     ks = (1, 2, 3, 4)
     hill = [hill_criterion(k) for k in ks]
     _require_criteria(activations, method, [J1, *hill], "C1-C4")
@@ -615,23 +758,44 @@ def paper_claims(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metric
     mean_act = {c: pred[c].mean(axis=0, skipna=True) for c in pred}
     rows = []
 
-    # C1: largest activation difference between J1 and each J2,k, over frames and muscles.
-    diffs = {k: float(np.nanmax(np.abs(pred[hill_criterion(k)].to_numpy() - pred[J1].to_numpy()))) for k in ks}
-    c1 = max(diffs.values())
-    rows.append({"claim": "C1", "quantity": f"max over k = 1..4, muscles and frames of |a_J1 - a_J2,k|; holds if "
-                 f"<= {little_threshold:g}",
-                 "value": f"{c1:.4f} (" + ", ".join(f"k{k} {v:.4f}" for k, v in diffs.items()) + ")",
-                 "holds": bool(c1 <= little_threshold)})
+    # C1: RMS over the cycle of the J1 - J2,k difference per muscle; worst muscle and k decide.
+    c1 = j1_j2_differences(activations, method=method)
+    key = "rms_normalised_force" if c1_quantity == "normalised_force" else "rms_activation"
+    worst = c1.loc[c1[key].idxmax()]
+    other = "rms_activation" if key == "rms_normalised_force" else "rms_normalised_force"
+    worst_other = c1.loc[c1[other].idxmax()]
+    top = c1.loc[c1["max_activation"].idxmax()]
+    per_k = c1.groupby("k")[key].max()
+    unit = "F/F0" if key == "rms_normalised_force" else "activation"
+    where = f"{top['muscle']} k{int(top['k'])} at t = {top['max_activation_time_s']:g} s"
+    if np.isfinite(top["max_activation_capacity"]):
+        where += f", active capacity {100 * top['max_activation_capacity']:.1f} % of F0"
+    rows.append({"claim": "C1", "quantity": f"RMS over the cycle of {_C1_TEXT[key]} (J1 - J2,k), per muscle "
+                 f"and k = 1..4; holds if the worst <= {little_threshold:g}. Also: RMS of "
+                 f"{_C1_TEXT[other]} and max |a_J1 - a_J2,k| over frames (ill-conditioned where a muscle has "
+                 "almost no active capacity)",
+                 "value": f"worst RMS {unit} {worst[key]:.4f} ({worst['muscle']} k{int(worst['k'])}; per k "
+                 + ", ".join(f"k{k} {v:.4f}" for k, v in per_k.items())
+                 + f"); RMS {'activation' if unit == 'F/F0' else 'F/F0'} worst {worst_other[other]:.4f} "
+                 f"({worst_other['muscle']} k{int(worst_other['k'])}); max |da| {top['max_activation']:.4f} "
+                 f"({where})",
+                 "holds": bool(worst[key] <= little_threshold)})
 
-    # C2: among k = 1..4, k = 4 has the lowest mean biceps, highest mean brachioradialis and highest CI.
+    # C2: among k = 1..4, k = 4 has the lowest mean biceps, highest mean brachioradialis and the most
+    # flexor load sharing (flexor_coactivation); the Falconer-Winter index is reported alongside.
     biceps = {k: float(mean_act[hill_criterion(k)]["biceps"]) for k in ks}
     brachio = {k: float(mean_act[hill_criterion(k)]["brachioradialis"]) for k in ks}
+    sharing = {k: flexor_coactivation(activations, method=method, criterion=hill_criterion(k),
+                                      muscles=sharing_muscles) for k in ks}
     coact = {k: coactivation_index(activations, method=method, criterion=hill_criterion(k)) for k in ks}
     holds2 = (min(biceps, key=biceps.get) == 4 and max(brachio, key=brachio.get) == 4
-              and max(coact, key=coact.get) == 4)
+              and max(sharing, key=sharing.get) == 4)
+    pair = "+".join(sharing_muscles)
     rows.append({"claim": "C2", "quantity": "among k = 1..4: cycle-mean biceps activation (lowest?), cycle-mean "
-                 "brachioradialis activation (highest?), mean Falconer-Winter co-activation index (highest?)",
-                 "value": "biceps " + _fmt(biceps) + "; brachioradialis " + _fmt(brachio) + "; CI " + _fmt(coact),
+                 f"brachioradialis activation (highest?), flexor co-activation = cycle-mean min(a) of {pair} "
+                 "(highest?); Falconer-Winter flexor/extensor index reported, not tested",
+                 "value": "biceps " + _fmt(biceps) + "; brachioradialis " + _fmt(brachio) + f"; co-activation "
+                 f"{pair} " + _fmt(sharing) + "; Falconer-Winter " + _fmt(coact),
                  "holds": bool(holds2)})
 
     # C3: among k = 1..4, k = 1 has the highest mean biceps; its brachioradialis never exceeds the threshold.

@@ -292,26 +292,28 @@ def _match_rounded(values: np.ndarray, step: float, mean: float, sd: float, mean
 
 def _ages(rng: np.random.Generator, n: int, low: int, high: int, mean: float, sd: float) -> np.ndarray:
     """Integer ages spanning exactly low..high whose mean and SD (ddof=1) match to 1 dp."""
-    ages = np.clip(np.round(_standardised(rng.gamma(2.0, 1.0, n), mean, sd)), low, high)
-    lo_i, hi_i = int(np.argmin(ages)), int(np.argmax(ages))
-    ages[lo_i], ages[hi_i] = low, high
-    inner = [i for i in range(n) if i not in (lo_i, hi_i)]
 
     def loss(a: np.ndarray) -> float:
         return abs(a.sum() - round(mean * n)) + abs(a.std(ddof=1) - sd)
 
-    for _ in range(20000):
-        if round(ages.mean(), 1) == mean and round(ages.std(ddof=1), 1) == sd:
-            return ages.astype(int)
-        # single steps fix the sum; paired opposite steps change the spread at a fixed sum
-        i, j = rng.choice(inner, 2, replace=False)
-        proposal = ages.copy()
-        proposal[i] += rng.choice([-1, 1])
-        if rng.random() < 0.5:
-            proposal[j] -= proposal[i] - ages[i]
-        if proposal[inner].min() > low and proposal[inner].max() < high and loss(proposal) < loss(ages):
-            ages = proposal
-    raise RuntimeError("could not match the age targets; change the seed")
+    # The local search can stall in a local minimum; restart from a fresh draw (still seeded).
+    for _restart in range(50):
+        ages = np.clip(np.round(_standardised(rng.gamma(2.0, 1.0, n), mean, sd)), low, high)
+        lo_i, hi_i = int(np.argmin(ages)), int(np.argmax(ages))
+        ages[lo_i], ages[hi_i] = low, high
+        inner = [i for i in range(n) if i not in (lo_i, hi_i)]
+        for _ in range(20000):
+            if round(ages.mean(), 1) == mean and round(ages.std(ddof=1), 1) == sd:
+                return ages.astype(int)
+            # single steps fix the sum; paired opposite steps change the spread at a fixed sum
+            i, j = rng.choice(inner, 2, replace=False)
+            proposal = ages.copy()
+            proposal[i] += rng.choice([-1, 1])
+            if rng.random() < 0.5:
+                proposal[j] -= proposal[i] - ages[i]
+            if proposal[inner].min() > low and proposal[inner].max() < high and loss(proposal) < loss(ages):
+                ages = proposal
+    raise RuntimeError(f"could not draw {n} ages in {low}-{high} with mean {mean} and SD {sd}; try another seed")
 
 
 def draw_demographics(rng: np.random.Generator, ids: Sequence[str], match_paper: bool = True) -> list[dict[str, str]]:

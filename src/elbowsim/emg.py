@@ -7,13 +7,14 @@ and one cohort's block of ``config/config.yaml``.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy import ndimage, signal
+from scipy import signal
 
 RMS_EDGES = ("shortened", "nan", "reflect")
 MVC_METHODS = ("peak", "plateau")
@@ -189,9 +190,23 @@ def remove_dc(x: np.ndarray) -> np.ndarray:
 
 def bandpass_sos(fs: float, low_hz: float, high_hz: float, order_per_pass: int) -> np.ndarray:
     """Second-order sections of a Butterworth band-pass of ``order_per_pass`` (one pass)."""
+    _check_band(fs, low_hz, high_hz)
+    return _bandpass_sos_design(fs, low_hz, high_hz, order_per_pass).copy()
+
+
+def _check_band(fs: float, low_hz: float, high_hz: float) -> None:
     if not 0 < low_hz < high_hz < fs / 2:
         raise ValueError(f"band-pass {low_hz:g}-{high_hz:g} Hz must satisfy 0 < low < high < Nyquist "
                          f"({fs / 2:g} Hz at fs = {fs:g} Hz)")
+
+
+@functools.lru_cache(maxsize=64)
+def _bandpass_sos_design(fs: float, low_hz: float, high_hz: float, order_per_pass: int) -> np.ndarray:
+    """The Butterworth design, computed once per parameter set (the chain runs once per channel).
+
+    Shared between calls: only ``bandpass`` uses it directly (SciPy does not write to it); everyone
+    else gets a copy from ``bandpass_sos``. (Not flagged read-only: SciPy's Cython filter refuses that.)
+    """
     return signal.butter(order_per_pass, [low_hz, high_hz], btype="bandpass", fs=fs, output="sos")
 
 
@@ -199,11 +214,11 @@ def bandpass(x: np.ndarray, fs: float, low_hz: float, high_hz: float, order_per_
     """Zero-phase Butterworth band-pass: order ``order_per_pass`` run forward and backward (sosfiltfilt).
 
     Forward-backward doubles the attenuation: -6 dB at the cut-offs, not -3 dB. Edges use SciPy's
-    default odd extension.
+    default odd extension (``sosfiltfilt``'s default ``padtype="odd"`` and ``padlen``).
     """
     x = _finite(x, "bandpass")
-    sos = bandpass_sos(fs, low_hz, high_hz, order_per_pass)
-    return _sosfiltfilt(sos, x, "band-pass")
+    _check_band(fs, low_hz, high_hz)
+    return _sosfiltfilt(_bandpass_sos_design(fs, low_hz, high_hz, order_per_pass), x, "band-pass")
 
 
 def notch_frequencies(fs: float, mains_hz: float, harmonics: bool) -> list[float]:
@@ -249,6 +264,12 @@ def moving_rms(x: np.ndarray, fs: float, window_s: float, edge: str) -> np.ndarr
     Edge policy for the (W-1)/2 samples at each end whose window sticks out of the signal:
     ``shortened`` averages the squares inside the signal only, ``nan`` returns NaN there,
     ``reflect`` mirrors the signal about its end samples (d c b | a b c d, end sample not repeated).
+
+    Each window's sum of squares is built from sums of 1, 2, 4, 8, ... adjacent squares (see
+    ``_window_sums``): only additions of non-negative numbers, never a running sum minus what leaves
+    the window, so the result is as accurate as summing every window directly (relative error below
+    ~1e-15 for W = 25), whatever the signal's length or dynamic range, and exactly 0 where the
+    window holds only zeros.
     """
     x = np.asarray(x, dtype=float)
     if edge not in RMS_EDGES:
@@ -258,21 +279,29 @@ def moving_rms(x: np.ndarray, fs: float, window_s: float, edge: str) -> np.ndarr
     if w > n:
         raise ValueError(f"RMS window of {w} samples ({window_s:g} s at {fs:g} Hz) is longer than the signal "
                          f"({n} samples)")
-    squares = x * x
-    ones = np.ones(w)
-    # correlate1d sums each window directly (no running sum), so long signals do not drift.
+    half = w // 2
+    # The squares, padded by `half` samples at each end: zeros (shortened, nan) or the mirror image.
+    padded = np.empty(x.shape[:-1] + (n + 2 * half,))
+    squares = padded[..., half:half + n]
+    np.multiply(x, x, out=squares)
     if edge == "reflect":
-        total = ndimage.correlate1d(squares, ones, axis=-1, mode="mirror")
-        return np.sqrt(total / w)
-    total = ndimage.correlate1d(squares, ones, axis=-1, mode="constant", cval=0.0)
-    count = ndimage.correlate1d(np.ones(n), ones, mode="constant", cval=0.0)
-    mean_square = total / count
-    if edge == "nan":
-        half = w // 2
-        mean_square[..., :half] = np.nan
-        mean_square[..., n - half:] = np.nan
-    # Sums of squares cannot be negative; clip the rounding residue before the root.
-    return np.sqrt(np.maximum(mean_square, 0.0))
+        padded[..., :half] = squares[..., 1:half + 1][..., ::-1]
+        padded[..., half + n:] = squares[..., n - 1 - half:n - 1][..., ::-1]
+    else:
+        padded[..., :half] = 0.0
+        padded[..., half + n:] = 0.0
+    mean_square = _window_sums(padded, w)  # n sums, one per sample, each of W squares
+    if edge == "shortened":
+        # Inside the signal there are W squares; at the ends, half + 1 ... 2 * half of them.
+        mean_square[..., :half] /= np.arange(half + 1, 2 * half + 1, dtype=float)
+        mean_square[..., half:n - half] /= w
+        mean_square[..., n - half:] /= np.arange(2 * half, half, -1, dtype=float)
+    else:
+        mean_square /= w
+        if edge == "nan":
+            mean_square[..., :half] = np.nan
+            mean_square[..., n - half:] = np.nan
+    return np.sqrt(mean_square, out=mean_square)
 
 
 def filtered(x: np.ndarray, fs: float, settings: EmgSettings) -> np.ndarray:
@@ -368,6 +397,39 @@ def _finite(x: np.ndarray, step: str) -> np.ndarray:
         raise ValueError(f"{step}: signal holds {int(np.sum(~np.isfinite(x)))} NaN or infinite samples; "
                          "gaps must be filled (trial assembly does) before filtering")
     return x
+
+
+def _window_sums(a: np.ndarray, w: int) -> np.ndarray:
+    """Sums of every ``w`` consecutive values along the last axis (length m - w + 1), for values >= 0.
+
+    ``a`` is used as scratch space (overwritten).
+
+    Doubling: sums of 2, 4, 8, ... adjacent values are formed from the previous level (one vector
+    addition each), and each window's sum adds the levels of the binary digits of ``w``
+    (25 = 1 + 8 + 16). That is about log2(w) + popcount(w) passes over the array instead of the w of
+    a direct sum, with no subtraction: every rounded result is a sum of non-negative terms, so the
+    relative error stays below (log2(w) + popcount(w)) x 1.1e-16 for every window.
+    """
+    m = a.shape[-1]
+    length = m - w + 1
+    level, spare = a, np.empty_like(a)  # level[..., i] = sum of `span` values from i
+    valid = m  # how many entries of `level` hold a full sum
+    total = None
+    offset, span = 0, 1
+    while True:
+        if w & span:
+            piece = level[..., offset:offset + length]
+            if total is None:
+                total = piece.copy()
+            else:
+                total += piece
+            offset += span
+        if 2 * span > w:
+            return total
+        np.add(level[..., :valid - span], level[..., span:valid], out=spare[..., :valid - span])
+        valid -= span
+        level, spare = spare, level
+        span *= 2
 
 
 def _sosfiltfilt(sos: np.ndarray, x: np.ndarray, what: str) -> np.ndarray:

@@ -18,7 +18,15 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from elbowsim.comparison import J1, OPTIMAL_STATUS, criterion_order, predicted_activation_table
+from elbowsim.comparison import (
+    J1,
+    ZERO_CAPACITY_STATUS,
+    criterion_order,
+    predicted_activation_table,
+    solved_rows,
+)
+from elbowsim.criteria import HillLangmuir, SumSquaredActivation
+from elbowsim.solvers_global import FrameArrays
 
 # Okabe & Ito (2008) colour-blind-safe palette.
 OKABE_ITO = {
@@ -32,6 +40,12 @@ CRITERION_COLOURS = {
 MUSCLE_COLOURS = {"biceps": OKABE_ITO["blue"], "brachioradialis": OKABE_ITO["orange"],
                   "triceps": OKABE_ITO["bluish_green"], "brachialis": OKABE_ITO["reddish_purple"]}
 EMG_COLOUR = "#555555"
+LOW_CAPACITY_COLOUR = "0.88"
+# Frames where a muscle's active capacity is below this fraction of F0 are shaded in Figs. 4 and 5: there a
+# force-based criterion (J2) can drive the activation to 1 for a few newtons, so the activation says little.
+LOW_CAPACITY_FRACTION = 0.05
+# The y-axis is limited (and says so) only when the shaded frames reach beyond this many times the rest.
+Y_LIMIT_FACTOR = 1.5
 FORMATS = ("png", "svg", "pdf")
 
 STYLE: dict[str, Any] = {
@@ -155,28 +169,40 @@ def _require(table: pd.DataFrame, columns: Sequence[str], name: str) -> None:
 
 # ------------------------------------------------------------------------------------------ Fig. 3
 
+def _criterion_curve(criterion: HillLangmuir | SumSquaredActivation, x: np.ndarray) -> np.ndarray:
+    """The criterion's own per-muscle cost at normalised force x: one muscle with capacity F0 = 1, no
+    passive force and activation x (so F / F0 = x), evaluated by ``criterion.objective``."""
+    n = len(x)
+    ones, zeros = np.ones((n, 1)), np.zeros((n, 1))
+    frames = FrameArrays(coef=ones, rhs=x.copy(), lower=zeros, upper=ones, active_capacity_N=ones,
+                         passive_force_N=zeros, max_isometric_force_N=np.ones(1),
+                         fixed=np.zeros((n, 1), dtype=bool))
+    return criterion.objective(x[:, None], frames)
+
+
 def plot_objective_functions(*, ks: Sequence[int] = (1, 2, 3, 4), half_saturation: float = 0.5,
                              n_points: int = 201) -> Figure:
     """Fig. 3: per-muscle cost against normalised force x = F/F0, corrected form beside the printed one.
 
     Left: a² (with a = x, the isometric optimum) and the Hill-Langmuir occupancy
     G_k(x) = (x/h)^k / (1 + (x/h)^k), h = ``half_saturation``. Right: the paper's printed
-    1 / (1 + (x/2)^k), which decreases with force.
+    1 / (1 + (x/2)^k), which decreases with force. Every curve is computed by the criteria module's own
+    ``objective`` (``SumSquaredActivation``, ``HillLangmuir`` with ``form`` corrected / as_printed), so
+    the figure shows exactly what the optimiser minimises.
     """
     if not 0 < half_saturation <= 1:
         raise ValueError(f"half_saturation must be in (0, 1], got {half_saturation}")
     x = np.linspace(0.0, 1.0, n_points)
     fig, axes = _new_figure(1, 2, width=7.0, height=3.0, sharey=True)
     titles = ("Corrected: Hill-Langmuir occupancy $G_k$", "As printed: $1/(1 + (F/2F_0)^k)$")
+    j1 = _criterion_curve(SumSquaredActivation(), x)
     for ax, title, printed in zip(axes[0], titles, (False, True), strict=True):
-        ax.plot(x, x**2, color=CRITERION_COLOURS[J1], label="$a^2$ (J1)")
+        ax.plot(x, j1, color=CRITERION_COLOURS[J1], label="$a^2$ (J1)")
         for k in ks:
-            if printed:
-                y = 1.0 / (1.0 + (x / 2.0) ** k)
-            else:
-                q = (x / half_saturation) ** k
-                y = q / (1.0 + q)
-            ax.plot(x, y, color=_colour(f"hill_langmuir_k{k}"), label=f"k = {k}")
+            # The printed "2 F0" is F0 / h at the paper's h = 0.5 (see criteria.HillLangmuir).
+            criterion = (HillLangmuir(k, 0.5, form="as_printed") if printed
+                         else HillLangmuir(k, half_saturation, form="corrected"))
+            ax.plot(x, _criterion_curve(criterion, x), color=_colour(f"hill_langmuir_k{k}"), label=f"k = {k}")
         ax.set_title(title)
         ax.set_xlabel("Normalised force $F/F_0$ (–)")
         ax.set_xlim(0, 1)
@@ -189,28 +215,122 @@ def plot_objective_functions(*, ks: Sequence[int] = (1, 2, 3, 4), half_saturatio
 
 # ------------------------------------------------------------------------------------------ Fig. 4
 
+def active_capacity_fraction(activations: pd.DataFrame, *, method: str = "global",
+                             frames: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Active capacity / F0 per frame (index ``time_s``) and muscle (columns).
+
+    From the model ``frames`` table (``active_capacity_N``, ``max_isometric_force_N``) when given. Otherwise
+    recovered from the activations: in one frame the passive force is the same under every criterion, so
+    capacity / F0 = (difference in ``normalised_force``) / (difference in activation) between the
+    criteria with the lowest and highest activation; NaN where every criterion gives the same activation
+    (or the table has no ``normalised_force``), 0 on ``zero_capacity`` rows.
+    """
+    if frames is not None:
+        _require(frames, ("time_s", "muscle", "active_capacity_N", "max_isometric_force_N"), "model frames")
+        per = frames.groupby(["time_s", "muscle"], sort=True)[["active_capacity_N", "max_isometric_force_N"]].first()
+        return (per["active_capacity_N"] / per["max_isometric_force_N"]).unstack("muscle").astype(float)
+    sel = activations[activations["method"] == method]
+    zero = (sel["status"].astype(str) == ZERO_CAPACITY_STATUS).groupby([sel["time_s"], sel["muscle"]]).any()
+    if "normalised_force" not in sel.columns:
+        out = pd.Series(np.nan, index=zero.index)
+    else:
+        ok = sel[solved_rows(sel["status"]) & np.isfinite(sel["activation"]) & np.isfinite(sel["normalised_force"])]
+        g = ok.groupby(["time_s", "muscle"], sort=True)
+        lo = ok.loc[g["activation"].idxmin()].set_index(["time_s", "muscle"])
+        hi = ok.loc[g["activation"].idxmax()].set_index(["time_s", "muscle"])
+        da = hi["activation"] - lo["activation"]
+        out = ((hi["normalised_force"] - lo["normalised_force"]) / da).where(da > 1e-6).reindex(zero.index)
+    return out.where(~zero, 0.0).unstack("muscle").astype(float).sort_index()
+
+
+def _runs(times: np.ndarray, mask: np.ndarray) -> list[tuple[float, float]]:
+    """(start, end) of each run of consecutive True frames, widened by half a frame on each side."""
+    if not mask.any():
+        return []
+    half = 0.5 * float(np.median(np.diff(times))) if len(times) > 1 else 0.5
+    edges = np.diff(np.concatenate([[0], mask.astype(int), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    return [(float(times[a]) - half, float(times[b]) + half) for a, b in zip(starts, ends, strict=True)]
+
+
+def _low_capacity(activations: pd.DataFrame, method: str, frames: pd.DataFrame | None,
+                  fraction: float) -> pd.DataFrame:
+    capacity = active_capacity_fraction(activations, method=method, frames=frames)
+    return capacity.lt(fraction) & capacity.notna()
+
+
+def _shade_and_limit(ax: Any, muscle: str, low: pd.DataFrame, fraction: float,
+                     lines: Sequence[tuple[pd.Series, str | None]], other_top: float, limit_y: bool) -> None:
+    """Shade the low-capacity frames of ``muscle``; if the lines reach far higher there than elsewhere,
+    limit the y-axis to the rest and mark the points beyond it (a legend entry gives their maximum)."""
+    mask = low[muscle] if muscle in low.columns else pd.Series(False, index=low.index)
+    for i, (a, b) in enumerate(_runs(mask.index.to_numpy(dtype=float), mask.to_numpy(dtype=bool))):
+        ax.axvspan(a, b, color=LOW_CAPACITY_COLOUR, linewidth=0, zorder=0,
+                   label=f"active capacity < {100 * fraction:g} % of F0" if i == 0 else None)
+    if not limit_y or not mask.any():
+        return
+    inside, outside = [other_top], [other_top]
+    for series, _ in lines:
+        m = mask.reindex(series.index, fill_value=False).to_numpy(dtype=bool)
+        v = series.to_numpy(dtype=float)
+        inside += list(v[m & np.isfinite(v)])
+        outside += list(v[~m & np.isfinite(v)])
+    top_in, top_out = float(np.nanmax(inside)), float(np.nanmax(outside))
+    if not (top_out > 0 and top_in > Y_LIMIT_FACTOR * top_out):
+        return
+    limit = 1.15 * top_out
+    bottom = min(0.0, ax.get_ylim()[0])
+    ax.set_ylim(bottom, limit)
+    for series, colour in lines:
+        v = series.to_numpy(dtype=float)
+        beyond = np.isfinite(v) & (v > limit)
+        if beyond.any():
+            ax.plot(series.index.to_numpy(dtype=float)[beyond], np.full(beyond.sum(), limit), linestyle="none",
+                    marker="^", markersize=4, color=colour, clip_on=False)
+    ax.plot([], [], linestyle="none", marker="^", markersize=4, color="0.3",
+            label=f"{muscle}: y-axis cut at {limit:.2f}; values up to {top_in:.2f} (▲) in shaded frames")
+
+
+def _figure_legend(fig: Figure, axes: np.ndarray) -> None:
+    """One legend for the figure: every labelled artist of every panel, first occurrence of each label."""
+    seen: dict[str, Any] = {}
+    for ax in axes.ravel():
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            seen.setdefault(label, handle)
+    fig.legend(list(seen.values()), list(seen.keys()), loc="outside right center")
+
+
 def plot_predicted_activations(activations: pd.DataFrame, *, method: str = "global",
                                criteria: Sequence[str] | None = None,
-                               muscles: Sequence[str] | None = None) -> Figure:
+                               muscles: Sequence[str] | None = None, frames: pd.DataFrame | None = None,
+                               low_capacity_fraction: float = LOW_CAPACITY_FRACTION,
+                               limit_y: bool = True) -> Figure:
     """Fig. 4: predicted activation over the cycle, one panel per muscle, one line per criterion.
 
-    Frames that were not solved to optimality are gaps in the lines.
+    Unsolved frames and ``zero_capacity`` rows (activation undetermined) are gaps in the lines. Frames
+    where the muscle's active capacity is below ``low_capacity_fraction`` of F0 are shaded (capacity
+    from ``frames``, else recovered from the table, see :func:`active_capacity_fraction`). When the lines
+    reach more than 1.5 times higher inside the shaded frames than elsewhere and ``limit_y``, the y-axis
+    is limited to the rest, the points beyond it are marked ▲ at the top edge and the legend says so.
     """
     _require(activations, ("criterion", "method", "time_s", "muscle", "activation", "status"), "activations")
     names = criterion_order(activations.loc[activations["method"] == method, "criterion"].unique()) \
         if criteria is None else list(criteria)
     muscle_list = _muscles(activations, muscles)
-    fig, axes = _new_figure(1, len(muscle_list), width=2.6 * len(muscle_list) + 1.4, height=2.8)
+    low = _low_capacity(activations, method, frames, low_capacity_fraction)
+    fig, axes = _new_figure(1, len(muscle_list), width=2.6 * len(muscle_list) + 2.2, height=2.8)
+    lines: dict[str, list[tuple[pd.Series, str | None]]] = {m: [] for m in muscle_list}
     for name in names:
         wide = predicted_activation_table(activations, method=method, criterion=name)
         for ax, muscle in zip(axes[0], muscle_list, strict=True):
             ax.plot(wide.index, wide[muscle], color=_colour(name), label=criterion_label(name))
+            lines[muscle].append((wide[muscle], _colour(name)))
     for ax, muscle in zip(axes[0], muscle_list, strict=True):
+        _shade_and_limit(ax, muscle, low, low_capacity_fraction, lines[muscle], 0.0, limit_y)
         ax.set_title(muscle)
         ax.set_xlabel("Time (s)")
     axes[0, 0].set_ylabel("Activation (–)")
-    handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside right center")
+    _figure_legend(fig, axes)
     return fig
 
 
@@ -218,26 +338,36 @@ def plot_predicted_activations(activations: pd.DataFrame, *, method: str = "glob
 
 def plot_prediction_vs_emg(activations: pd.DataFrame, cohort_summary: pd.DataFrame, *, method: str = "global",
                            criteria: Sequence[str] = ("hill_langmuir_k4", J1),
-                           muscles: Sequence[str] | None = None) -> Figure:
-    """Fig. 5: cohort EMG mean +/- SD (fraction of MVC) with the predictions of ``criteria``, per muscle."""
+                           muscles: Sequence[str] | None = None, frames: pd.DataFrame | None = None,
+                           low_capacity_fraction: float = LOW_CAPACITY_FRACTION,
+                           limit_y: bool = True) -> Figure:
+    """Fig. 5: cohort EMG mean +/- SD (fraction of MVC) with the predictions of ``criteria``, per muscle.
+
+    Gaps, shading of low-capacity frames and the y-axis limit as in :func:`plot_predicted_activations`
+    (the EMG band always stays inside the axis).
+    """
     _require(cohort_summary, ("time_s", "muscle", "mean", "sd"), "cohort summary")
     muscle_list = _muscles(cohort_summary, muscles)
-    fig, axes = _new_figure(1, len(muscle_list), width=2.6 * len(muscle_list) + 1.6, height=2.8)
+    low = _low_capacity(activations, method, frames, low_capacity_fraction)
+    fig, axes = _new_figure(1, len(muscle_list), width=2.6 * len(muscle_list) + 2.4, height=2.8)
     for ax, muscle in zip(axes[0], muscle_list, strict=True):
         emg = cohort_summary[cohort_summary["muscle"] == muscle].sort_values("time_s")
         t, mean, sd = (emg[c].to_numpy(dtype=float) for c in ("time_s", "mean", "sd"))
         ax.fill_between(t, mean - sd, mean + sd, color=EMG_COLOUR, alpha=0.25, linewidth=0, label="EMG ± SD")
         ax.plot(t, mean, color=EMG_COLOUR, linestyle="--", label="EMG mean")
+        lines = []
         for name in criteria:
             wide = predicted_activation_table(activations, method=method, criterion=name)
             if muscle not in wide.columns:
                 raise ValueError(f"activations lack muscle {muscle!r} for criterion {name!r}")
             ax.plot(wide.index, wide[muscle], color=_colour(name), label=criterion_label(name))
+            lines.append((wide[muscle], _colour(name)))
+        emg_top = float(np.nanmax(mean + sd)) if len(mean) else 0.0
+        _shade_and_limit(ax, muscle, low, low_capacity_fraction, lines, emg_top, limit_y)
         ax.set_title(muscle)
         ax.set_xlabel("Time (s)")
     axes[0, 0].set_ylabel("Activation / EMG (fraction of MVC)")
-    handles, labels = axes[0, 0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="outside right center")
+    _figure_legend(fig, axes)
     return fig
 
 
@@ -259,7 +389,7 @@ def plot_kinematics_and_moment(frames: pd.DataFrame) -> Figure:
 
 def plot_muscle_forces(activations: pd.DataFrame, *, method: str = "global",
                        criteria: Sequence[str] | None = None, muscles: Sequence[str] | None = None) -> Figure:
-    """Muscle force (N) over the cycle, one panel per muscle, one line per criterion (optimal frames only)."""
+    """Muscle force (N) over the cycle, one panel per muscle, one line per criterion (solved frames only)."""
     _require(activations, ("criterion", "method", "time_s", "muscle", "force_N", "status"), "activations")
     sel = activations[activations["method"] == method]
     names = criterion_order(sel["criterion"].unique()) if criteria is None else list(criteria)
@@ -269,7 +399,9 @@ def plot_muscle_forces(activations: pd.DataFrame, *, method: str = "global",
         crit = sel[sel["criterion"] == name]
         if crit.empty:
             raise ValueError(f"activations have no rows for criterion {name!r} and method {method!r}")
-        force = crit["force_N"].astype(float).where(crit["status"] == OPTIMAL_STATUS)
+        # Unsolved frames are gaps; a zero-capacity muscle keeps its (passive) force, which is determined.
+        frame_ok = solved_rows(crit["status"]).groupby(crit["time_s"]).transform("all")
+        force = crit["force_N"].astype(float).where(frame_ok)
         wide = crit.assign(force_N=force).pivot(index="time_s", columns="muscle", values="force_N").sort_index()
         for ax, muscle in zip(axes[0], muscle_list, strict=True):
             ax.plot(wide.index, wide[muscle], color=_colour(name), label=criterion_label(name))

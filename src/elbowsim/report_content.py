@@ -14,6 +14,8 @@ from typing import Any
 
 import pandas as pd
 
+from elbowsim.emg import rms_window_samples
+
 MODEL_SOURCES = {
     "muscles": "Holzbaur, Murray & Delp 2005 (OpenSim arm26 model file)",
     "moment_arms": "Pigeon, Yahia & Feldman 1996, J Biomech 29:1365 (polynomials in the elbow angle)",
@@ -21,12 +23,6 @@ MODEL_SOURCES = {
     "force_length": "Martin & Schovanec 1999 (active), Vilimek 2007 (passive)",
     "force_velocity": "Martin & Schovanec 1999 (concentric)",
 }
-
-
-def rms_window_samples(window_s: float, fs: float) -> int:
-    """The odd number of samples a centred RMS window of ``window_s`` seconds has at ``fs``."""
-    n = int(round(window_s * fs))
-    return n if n % 2 == 1 else n + 1
 
 
 def _p(text: str) -> str:

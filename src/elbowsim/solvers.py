@@ -123,7 +123,7 @@ def _solve_slsqp(criterion: Criterion, frames: FrameArrays, start: float, ftol: 
         if status[i] == "slsqp_failed":
             failures[message] = failures.get(message, 0) + 1
     info = {"scipy_version": scipy_version, "start": start, "ftol": ftol, "maxiter": maxiter,
-            "failure_messages": failures}
+            "failure_messages": failures}  # moved to attrs["slsqp_failures"][label] by solve()
     return a, status.astype(str), np.full(n, np.nan), info
 
 
@@ -131,7 +131,8 @@ def solve(problem: Problem, criterion: Criterion, method: str = "global", **opti
     """Activations of every frame and muscle under ``criterion`` with ``method`` (one row each).
 
     Options: cvxpy ``solver`` (default CLARABEL); slsqp ``start`` (0.1), ``ftol`` (1e-10), ``maxiter`` (200).
-    ``attrs`` holds the solver details, the infeasible frames with their shortfall and the wall time.
+    ``attrs`` holds the solver details, SLSQP failure messages (per criterion label), the infeasible frames
+    with their shortfall in Nm, and the wall time.
     """
     opts = _options(method, options)
     if method == "cvxpy" and not criterion.convex:
@@ -181,8 +182,10 @@ def solve(problem: Problem, criterion: Criterion, method: str = "global", **opti
         "objective": np.repeat(objective, m),
         "certified_gap": np.repeat(gap, m),
     }, columns=COLUMNS)
+    failures = info.pop("failure_messages", None)
     table.attrs = {
         "solvers": {method: {**info, **opts}},
+        "slsqp_failures": {} if failures is None else {criterion.label: failures},
         "infeasible": [{"criterion": criterion.label, "method": method, "time_s": float(t),
                         "shortfall_Nm": float(s)} for t, s in zip(problem.time_s[~feasible], short[~feasible],
                                                                    strict=True)],
@@ -205,7 +208,8 @@ def solve_all(problem: Problem, criteria: list[Criterion], methods: list[str],
     for method in methods:
         _options(method, options.get(method, {}))
     tables = []
-    attrs: dict[str, Any] = {"solvers": {}, "infeasible": [], "wall_time_s": {}, "skipped": []}
+    attrs: dict[str, Any] = {"solvers": {}, "slsqp_failures": {}, "infeasible": [], "wall_time_s": {},
+                             "skipped": []}
     for criterion in criteria:
         for method in methods:
             if method == "cvxpy" and not criterion.convex:
@@ -215,6 +219,7 @@ def solve_all(problem: Problem, criteria: list[Criterion], methods: list[str],
             table = solve(problem, criterion, method, **options.get(method, {}))
             tables.append(table)
             attrs["solvers"].setdefault(method, {}).update(table.attrs["solvers"][method])
+            attrs["slsqp_failures"].update(table.attrs["slsqp_failures"])
             attrs["infeasible"].extend(table.attrs["infeasible"])
             attrs["wall_time_s"].update(table.attrs["wall_time_s"])
     out = pd.concat(tables, ignore_index=True) if tables else pd.DataFrame(columns=COLUMNS)

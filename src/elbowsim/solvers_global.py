@@ -11,9 +11,11 @@ Every frame is: minimise ``sum_i f_i(a_i)`` subject to ``sum_i c_i a_i = b`` and
   side of the inflection (two would give a direction of negative curvature inside the constraint plane);
   every other muscle is at a bound or a free "responder" on the convex side, where ``g'(y_i) = lambda w_i``
   has the unique solution ``y = phi(lambda w_i)``. Each pattern (responder / lower / upper / concave-free,
-  per muscle) is a one-dimensional root problem whose residual is the sum of a nondecreasing and a
-  nonincreasing function, so interval bisection isolates every root with a proof. Lower bounds on the cost
-  of every surviving interval give the certificate ``certified_gap = best - min(lower bounds)``.
+  per muscle) is enumerated: vertices exactly; patterns without a concave-free muscle are convex (multiplier
+  by safeguarded Newton, lower bound = Lagrangian dual value); patterns with one are solved by branch and
+  bound on that muscle's activation (cells dropped when the residual, a nondecreasing plus a nonincreasing
+  part, cannot vanish, or when their chord-relaxed dual bound exceeds the best cost). The certificate is
+  ``certified_gap = best - min(lower bounds of everything not ruled out)``.
 """
 
 from __future__ import annotations
@@ -107,7 +109,7 @@ def vertex_candidates(frames: FrameArrays) -> np.ndarray:
     Returns candidates (frames x V x muscles) with NaN rows where the vertex is not feasible.
     """
     n, m = frames.shape
-    combos = np.array(list(itertools.product((0, 1), repeat=max(m - 1, 0))), dtype=bool).reshape(-1, m - 1)
+    combos = np.array(list(itertools.product((False, True), repeat=m - 1)), dtype=bool).reshape(2 ** (m - 1), m - 1)
     out = []
     for s in range(m):
         others = [i for i in range(m) if i != s]
@@ -256,20 +258,30 @@ class SigmoidShape:
     def convex_below(self) -> bool:
         return not self.decreasing
 
+    def _power(self, y: np.ndarray, e: float) -> np.ndarray:
+        # Integer exponents by multiplication: several times faster than the general power.
+        if float(e).is_integer() and 0 <= e <= 8:
+            out = np.ones_like(y)
+            for _ in range(int(e)):
+                out = out * y
+            return out
+        return y**e
+
     def value(self, y: np.ndarray) -> np.ndarray:
-        z = np.maximum(y, 0.0) ** self.k
+        z = self._power(np.maximum(y, 0.0), self.k)
         return 1.0 / (1.0 + z) if self.decreasing else z / (1.0 + z)
 
     def d1(self, y: np.ndarray) -> np.ndarray:
         y = np.maximum(y, 0.0)
-        z = y**self.k
-        g = self.k * y ** (self.k - 1.0) / (1.0 + z) ** 2
+        y_km1 = self._power(y, self.k - 1.0)
+        g = self.k * y_km1 / (1.0 + y_km1 * y) ** 2
         return -g if self.decreasing else g
 
     def d2(self, y: np.ndarray) -> np.ndarray:
         y = np.maximum(y, 1e-300)
-        z = y**self.k
-        g = self.k * y ** (self.k - 2.0) * ((self.k - 1.0) - (self.k + 1.0) * z) / (1.0 + z) ** 3
+        y_km2 = self._power(y, self.k - 2.0) if self.k >= 2 else y ** (self.k - 2.0)
+        z = y_km2 * y * y
+        g = self.k * y_km2 * ((self.k - 1.0) - (self.k + 1.0) * z) / (1.0 + z) ** 3
         return -g if self.decreasing else g
 
 
@@ -292,7 +304,7 @@ class _ConvexSideInverse:
         frac = np.clip((mu - g_a) / np.where(g_b > g_a, g_b - g_a, 1.0), 0.0, 1.0)
         y = y_a + frac * (y_b - y_a)
         # Newton steps inside the bracketing table cell: machine precision away from the inflection.
-        for _ in range(3):
+        for _ in range(2):
             curv = self.shape.d2(y)
             step = np.where(curv > 0, (self.shape.d1(y) - mu) / np.where(curv > 0, curv, 1.0), 0.0)
             y = np.clip(y - step, y_a, y_b)
@@ -304,11 +316,11 @@ _RESP, _LOW, _UP, _FREE = 0, 1, 2, 3
 
 
 def _patterns(m: int) -> np.ndarray:
-    """Every pattern with at most one concave-free muscle (no-free patterns need a responder)."""
+    """Every pattern with at most one concave-free muscle and at least one responder (patterns with all
+    muscles but one at bounds are polygon vertices, enumerated exactly elsewhere)."""
     out = []
     for codes in itertools.product((_RESP, _LOW, _UP, _FREE), repeat=m):
-        free = codes.count(_FREE)
-        if free > 1 or (free == 0 and _RESP not in codes):
+        if codes.count(_FREE) > 1 or _RESP not in codes:
             continue
         out.append(codes)
     return np.array(out, dtype=int).reshape(-1, m)
@@ -525,7 +537,9 @@ def _safeguarded_newton(fun: Callable, lo: np.ndarray, hi: np.ndarray, f_lo: np.
     """Root of nondecreasing residuals (f, slope, _) = fun(x, rows) on [lo, hi]: Newton steps kept inside
     the bracket, bisection otherwise; stops at |f| <= tol or a bracket of rounding width."""
     lo, hi = lo.copy(), hi.copy()
-    x = np.where(f_hi > f_lo, (lo * f_hi - hi * f_lo) / np.where(f_hi > f_lo, f_hi - f_lo, 1.0), 0.5 * (lo + hi))
+    # Multipliers span many orders of magnitude: start at 0 when it splits the bracket, and bisect
+    # geometrically while the bracket is one-signed and wide.
+    x = np.where((lo < 0) & (hi > 0), 0.0, 0.5 * (lo + hi))
     x = np.where(f_lo >= 0, lo, np.where(f_hi <= 0, hi, x))
     active = np.nonzero((f_lo < -tol) & (f_hi > tol))[0]
     width = hi - lo
@@ -540,10 +554,16 @@ def _safeguarded_newton(fun: Callable, lo: np.ndarray, hi: np.ndarray, f_lo: np.
         a, b = lo[active], hi[active]
         newton = xa - f / np.where(slope > 0, slope, np.inf)
         # Bisect whenever Newton leaves the bracket or its step does not halve (kinks, flat parts): the
-        # Numerical Recipes rtsafe rule.
+        # Numerical Recipes rtsafe rule, relaxed on three steps out of four.
         good = (slope > 0) & (newton > a) & (newton < b) & ((np.abs(newton - xa) <= 0.5 * width[active])
                                                             | (it % 4 != 3))
-        x[active] = np.where(good, newton, 0.5 * (a + b))
+        mag_a, mag_b = np.abs(a), np.abs(b)
+        same = (a * b >= 0) & (np.maximum(mag_a, mag_b) > 8 * np.minimum(mag_a, mag_b))
+        far = np.maximum(mag_a, mag_b)
+        near = np.maximum(np.minimum(mag_a, mag_b), 1e-12 * far)
+        geometric = np.sign(a + b) * np.sqrt(near * far)
+        bisect = np.where(same, geometric, 0.5 * (a + b))
+        x[active] = np.where(good, newton, bisect)
         width[active] = np.abs(x[active] - xa)
         done = (np.abs(f) <= tol[active]) | ((b - a) <= 4e-16 * (np.abs(a) + np.abs(b)) + 1e-300)
         x[active] = np.where(np.abs(f) <= tol[active], xa, x[active])
@@ -570,7 +590,6 @@ def _solve_free_patterns(frames: FrameArrays, setup: _SigmoidSetup, rows: np.nda
     sgn = np.sign(c_j)
     eps = 1e-13 * frames.moment_scale()[rows]
     frame_of = rows
-    n_frames = frames.shape[0]
     best = upper_bound.copy()
     best_cost = np.full(n_rows, np.inf)
     best_a = np.full((n_rows, m), np.nan)

@@ -17,5 +17,7 @@ rule compare:
         delay_s=lambda wc: cohort_config(wc.cohort)["emg_delay_s"],
     log:
         "logs/{cohort}/comparison/compare.log",
+    benchmark:
+        "results/{cohort}/benchmarks/compare.tsv"
     script:
         "../../scripts/compare.py"

@@ -20,6 +20,8 @@ rule emg_participant:
         duration_s=config["model"]["motion"]["duration_s"],
     log:
         "logs/{cohort}/emg/{participant}.log",
+    benchmark:
+        "results/{cohort}/benchmarks/emg_participant/{participant}.tsv"
     script:
         "../../scripts/emg_participant.py"
 
@@ -54,5 +56,7 @@ rule emg_cohort:
         exclusions="results/{cohort}/emg/exclusions.csv",
     log:
         "logs/{cohort}/emg/cohort.log",
+    benchmark:
+        "results/{cohort}/benchmarks/emg_cohort.tsv"
     script:
         "../../scripts/emg_cohort.py"

@@ -12,5 +12,7 @@ rule model_frames:
         model=config["model"],
     log:
         "logs/{cohort}/model/frames.log",
+    benchmark:
+        "results/{cohort}/benchmarks/model_frames.tsv"
     script:
         "../../scripts/model_frames.py"

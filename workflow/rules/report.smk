@@ -30,6 +30,8 @@ rule report_notebook:
         figure_dir=lambda wc: f"results/{wc.cohort}/figures",
     log:
         "logs/{cohort}/report/notebook.log",
+    benchmark:
+        "results/{cohort}/benchmarks/report_notebook.tsv"
     script:
         "../../scripts/run_notebook.py"
 
@@ -41,5 +43,7 @@ rule report_html:
         html="report/{cohort}/index.html",
     log:
         "logs/{cohort}/report/html.log",
+    benchmark:
+        "results/{cohort}/benchmarks/report_html.tsv"
     script:
         "../../scripts/render_html.py"

@@ -152,11 +152,11 @@ properties:
       required: [name]
       properties:
         name: {type: string, enum: [sum_squared_activation, hill_langmuir, activation_power, min_max_activation]}
-        k: {type: number, exclusiveMinimum: 0}
+        k: {type: number, minimum: 1, description: Hill coefficient of hill_langmuir}
         half_saturation: {type: number, exclusiveMinimum: 0}
         force: {type: string, enum: [total, active]}
         form: {type: string, enum: [corrected, as_printed]}
-        p: {type: number, minimum: 1}
+        p: {type: number, exclusiveMinimum: 1, description: exponent of activation_power}
   methods:
     type: array
     items: {type: string, enum: [global, cvxpy, slsqp]}
@@ -180,7 +180,7 @@ properties:
         type: object
         additionalProperties: false
         properties:
-          solver: {type: string, enum: [CLARABEL, OSQP, SCS, ECOS], default: CLARABEL}
+          solver: {type: string, enum: [CLARABEL, SCS], default: CLARABEL, description: conic solver for the batched cvxpy problem}
   comparison:
     type: object
     additionalProperties: false

@@ -1,0 +1,59 @@
+"""The methods text is written from the configuration: each value traceable to its key."""
+
+import re
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import yaml
+
+from elbowsim.emg import rms_window_samples
+from elbowsim.report_content import methods_html, provenance_html
+from elbowsim.workflow_lint import findings
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.mark.parametrize(("window_s", "fs"), [(0.1, 256), (0.1, 1000), (0.25, 512), (0.05, 256), (0.3, 73.14)])
+def test_rms_window_is_the_nearest_odd_count(window_s, fs):
+    # Brute force: the odd integer nearest window_s * fs, ties to the larger.
+    exact = window_s * fs
+    expected = min(range(1, 1001, 2), key=lambda n: (abs(n - exact), -n))
+    assert rms_window_samples(window_s, fs) == expected
+
+
+def keyed_values(html: str) -> dict[str, list[str]]:
+    values: dict[str, list[str]] = {}
+    for key, value in re.findall(r'<span data-key="([^"]+)">([^<]*)</span>', html):
+        values.setdefault(key, []).append(value)
+    return values
+
+
+def test_methods_values_equal_the_configuration():
+    config = yaml.safe_load((ROOT / "config/config.yaml").read_text())
+    cohort = {"name": "demo", **config["cohorts"]["demo"]}
+    mvc = pd.DataFrame({"method": ["plateau"] * 3})
+    html = methods_html(cohort, config["emg"], config["model"], ["sum_squared_activation", "hill_langmuir_k4"],
+                        config["methods"], config["solvers"], mvc, 15, {"sum_squared_activation": "201/201"})
+    v = keyed_values(html)
+    assert v["cohort.sampling_rate_hz"] == ["256"]
+    assert v["emg.bandpass.low_hz"] == ["20"] and v["emg.bandpass.high_hz"] == ["120"]
+    assert v["emg.bandpass.order_per_pass"] == [str(config["emg"]["bandpass"]["order_per_pass"])]
+    assert v["emg.rms_window_s_ms"] == ["100"] and v["emg.rms_window_samples"] == ["25"]
+    assert v["cohort.mvc_method"] == [config["cohorts"]["demo"]["mvc_method"]]
+    assert v["model.force_velocity.c"] == [str(config["model"]["force_velocity"]["c"])]
+    assert v["methods"] == config["methods"]
+    assert "94 % of the Nyquist" in html  # 120 / 128
+    assert "SYNTHETIC" in html
+
+
+def test_provenance_lists_versions_and_checksums():
+    html = provenance_html({"numpy": "2.0"}, [{"file": "a.csv", "sha256": "ab" * 32}])
+    assert "numpy" in html and "ab" * 32 in html and "(1 files)" in html
+
+
+def test_lint_findings_are_parsed_per_rule():
+    text = ("Lints for rule a (line 5, x.smk):\n    * Specify a conda environment or container for each rule.:\n"
+            "      This way...\nLints for snakefile x.smk:\n    * Mixed rules and functions in same snakefile.:\n")
+    assert findings(text) == [("rule a (line 5, x.smk)", "Specify a conda environment or container for each rule."),
+                              ("snakefile x.smk", "Mixed rules and functions in same snakefile.")]
