@@ -10,10 +10,9 @@
 #     name: elbowsim
 # ---
 
-# %% [markdown]
-# # elbowsim report
-# Executed by papermill from the `report_notebook` rule; every path and value comes in as a parameter.
-# Inputs are hidden in the rendered HTML.
+# %%
+# The elbowsim report. Executed by papermill from the `report_notebook` rule; every path and value comes
+# in as a parameter; nbconvert hides these code cells in the rendered HTML.
 
 # %% tags=["parameters"]
 inputs: dict = {}
@@ -35,7 +34,7 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import pandas as pd
-from IPython.display import HTML, display
+from IPython.display import HTML, Image, display
 
 from elbowsim import plotting
 from elbowsim.criteria import criterion_from_config
@@ -61,14 +60,18 @@ n_participants = int(table["summary"]["participant"].nunique())
 
 def show(fig, name):
     """Save the figure under its report name and show it once."""
-    plotting.save_figure(fig, figure_dir_path / name, formats=formats, dpi=dpi)
-    display(fig)
+    paths = plotting.save_figure(fig, figure_dir_path / name, formats=formats, dpi=dpi)
+    png = next(p for p in paths if str(p).endswith(".png"))
+    display(Image(filename=str(png), width=int(fig.get_figwidth() * 100)))
     plt.close(fig)
 
 
-def show_table(frame, caption, **kwargs):
+def show_table(frame, caption, collapsed=False, **kwargs):
     styled = frame.to_html(index=False, float_format=lambda x: f"{x:.4g}", na_rep="", **kwargs)
-    display(HTML(f"<figure class='table'><figcaption>{caption}</figcaption>{styled}</figure>"))
+    if collapsed:
+        display(HTML(f"<details><summary>{caption} ({len(frame)} rows)</summary>{styled}</details>"))
+    else:
+        display(HTML(f"<figure class='table'><figcaption>{caption}</figcaption>{styled}</figure>"))
 
 
 # %%
@@ -142,7 +145,10 @@ per_participant = (metrics[metrics["level"] == "participant"].groupby(["muscle",
 per_participant.columns = [f"{a}_{b}" for a, b in per_participant.columns]
 show_table(per_participant.reset_index(), "Per-participant RMSE and r: mean and SD across participants.")
 tests = table["criteria_tests"]
-show_table(tests, "Criteria compared across participants (repeated measures), per muscle and metric.")
+pairwise = tests["criterion_b"].notna() & (tests["criterion_b"].astype(str) != "")
+show_table(tests[~pairwise], "Criteria compared across participants (repeated measures): the omnibus test per "
+           "muscle and metric.")
+show_table(tests[pairwise], "Pairwise comparisons with Holm-corrected p-values (click to open)", collapsed=True)
 
 # %% [markdown]
 # ### The paper's claims, measured

@@ -22,7 +22,11 @@ curve_options = {"delay_s": snakemake.params.delay_s, "lag_search_s": options["l
 activations = read_table(snakemake.input.activations)
 summary = read_table(snakemake.input.summary)
 cohort_summary = read_table(snakemake.input.cohort_summary)
-metrics = comparison_metrics(activations, summary, cohort_summary, method=options["method"], **curve_options)
+# Per-participant model scaling: each participant's EMG against the model scaled to that participant.
+own = {pid: read_table(path) for pid, path in zip(snakemake.params.participants,
+                                                   snakemake.input.participant_activations, strict=True)}
+metrics = comparison_metrics(activations, summary, cohort_summary, method=options["method"],
+                             participant_activations=own or None, **curve_options)
 write_table(metrics, snakemake.output.metrics)
 write_table(criteria_tests(metrics, method=options["repeated_measures"], alpha=options["alpha"]),
             snakemake.output.criteria_tests)

@@ -10,11 +10,16 @@ from elbowsim.tables import write_table
 snakemake = globals()["snakemake"]
 log = log_to(snakemake.log[0])
 people = read_participants(snakemake.input.participants)
+participant = snakemake.params.participant
+if participant is not None:
+    people = people[people["participant"] == participant]
 mass_kg, height_m = float(people["mass_kg"].mean()), float(people["height_m"].mean())
-log.info("model on the cohort mean of %d participants: %.2f kg, %.4f m", len(people), mass_kg, height_m)
+log.info("model on %s: %.2f kg, %.4f m", participant or f"the cohort mean of {len(people)} participants",
+         mass_kg, height_m)
 settings = ModelSettings.from_config(snakemake.params.model)
 frames = compute_frames(settings, body_mass_kg=mass_kg, height_m=height_m)
 write_table(frames, snakemake.output.frames)
 with open(snakemake.output.anthropometrics, "w") as fh:
-    json.dump({"n_participants": len(people), "body_mass_kg": mass_kg, "height_m": height_m}, fh, indent=2)
+    json.dump({"participant": participant or "all", "n_participants": len(people), "body_mass_kg": mass_kg,
+               "height_m": height_m}, fh, indent=2)
 log.info("wrote %d rows", len(frames))

@@ -269,6 +269,24 @@ def test_comparison_metrics_rows_and_values_match_compare_curves_by_hand():
     assert cohort_row["rmse"] == pytest.approx(np.sqrt(np.mean((curves[cmp.J1]["triceps"] - cohort_emg) ** 2)))
 
 
+def test_per_participant_model_predictions_are_compared_with_that_participants_emg():
+    curves = {c: v for c, v in claims_curves().items() if c in (cmp.J1, HILL[3])}
+    acts = activation_table(curves)
+    summary, cohort = emg_tables(EMG_MEANS, n_participants=2)
+    scaled = {c: {m: 1.5 * v for m, v in per_muscle.items()} for c, per_muscle in curves.items()}
+    own = {"P00": activation_table(scaled), "P01": acts}
+    table = cmp.comparison_metrics(acts, summary, cohort, method="global", participant_activations=own, **SETTINGS)
+    row = table[(table["participant"] == "P00") & (table["muscle"] == "biceps") & (table["criterion"] == cmp.J1)]
+    emg = summary[(summary["participant"] == "P00") & (summary["muscle"] == "biceps")]["mean"].to_numpy()
+    expected = np.sqrt(np.mean((1.5 * curves[cmp.J1]["biceps"] - emg) ** 2))
+    assert row["rmse"].iloc[0] == pytest.approx(expected, rel=1e-12)
+    cohort_row = table[(table["level"] == "cohort") & (table["muscle"] == "biceps") & (table["criterion"] == cmp.J1)]
+    cohort_emg = cohort[cohort["muscle"] == "biceps"]["mean"].to_numpy()
+    assert cohort_row["rmse"].iloc[0] == pytest.approx(np.sqrt(np.mean((curves[cmp.J1]["biceps"] - cohort_emg) ** 2)))
+    with pytest.raises(ValueError, match=r"missing for participants \['P00'\]"):
+        cmp.comparison_metrics(acts, summary, cohort, participant_activations={"P01": acts}, **SETTINGS)
+
+
 def test_infeasible_frames_are_excluded_from_the_metrics():
     curves = {cmp.J1: claims_curves()[cmp.J1]}
     status = np.full(T.size, "optimal", dtype=object)

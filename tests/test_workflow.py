@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import filecmp
 import gzip
+import hashlib
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -17,6 +19,8 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
+import yaml
+from bs4 import BeautifulSoup
 from workflow_helpers import ROOT, SNAKEMAKE, copy_repo, planned_jobs, snakemake
 
 EXPECTED = ROOT / "tests" / "expected" / "demo_key_numbers.csv"
@@ -49,6 +53,40 @@ def test_every_expected_output_exists(demo_run):
     missing = [p for p in EXPECTED_OUTPUTS if not (work / p).exists()]
     assert not missing
     assert len(list((work / "results/demo/figures").glob("*.png"))) >= 8
+
+
+def test_report_html_has_every_figure_the_claims_and_the_configured_methods(demo_run):
+    work, _ = demo_run
+    html = (work / "report/demo/index.html").read_text()
+    assert "<pre" not in html.split("Methods")[1][:2000]  # no code shown
+    images = re.findall(r'<img [^>]*src="data:image/png;base64,', html)
+    figures = sorted((work / "results/demo/figures").glob("*.png"))
+    assert len(images) == len(figures) >= 8
+    claims = pd.read_csv(work / "results/demo/comparison/claims.csv")
+    soup = BeautifulSoup(html, "html.parser")
+    shown = None
+    for table in soup.find_all("table"):
+        first = table.find("tr")
+        header = [th.get_text(strip=True) for th in first.find_all("th")] if first else []
+        if header[:5] == ["claim", "statement", "quantity", "value", "holds"]:
+            shown = [[td.get_text(strip=True) for td in tr.find_all("td")] for tr in table.find_all("tr")[1:]]
+            break
+    assert shown is not None, "the claims table is not in the report"
+    assert [row[0] for row in shown] == claims["claim"].tolist() == ["C1", "C2", "C3", "C4"]
+    assert [row[4] for row in shown] == claims["holds"].astype(str).tolist()
+    assert [row[3] for row in shown] == claims["value"].tolist()
+    config = yaml.safe_load((work / "config/config.yaml").read_text())
+    keyed = dict(re.findall(r'<span data-key="([^"]+)">([^<]*)</span>', html))
+    assert float(keyed["cohort.sampling_rate_hz"]) == config["cohorts"]["demo"]["sampling_rate_hz"]
+    assert float(keyed["emg.bandpass.low_hz"]) == config["emg"]["bandpass"]["low_hz"]
+    assert float(keyed["emg.bandpass.high_hz"]) == config["emg"]["bandpass"]["high_hz"]
+    assert int(keyed["emg.bandpass.order_per_pass"]) == config["emg"]["bandpass"]["order_per_pass"]
+    assert float(keyed["emg.rms_window_s_ms"]) == pytest.approx(1000 * config["emg"]["rms_window_s"])
+    assert keyed["cohort.mvc_method"] == config["cohorts"]["demo"]["mvc_method"]
+    assert keyed["model.dynamics"] == config["model"]["dynamics"]
+    assert "SYNTHETIC" in html
+    for path in sorted((work / "data/raw/demo").rglob("*.csv.gz"))[:3]:
+        assert hashlib.sha256(path.read_bytes()).hexdigest() in html
 
 
 def key_numbers(work: Path) -> pd.DataFrame:
@@ -125,6 +163,15 @@ def test_editing_a_model_parameter_reruns_no_emg_job(demo_run):
     jobs = planned_jobs(work, "--configfile", "config/changed-c.yaml")
     assert "emg_participant" not in jobs and "emg_cohort" not in jobs
     assert {"model_frames", "optimise", "compare", "report_notebook", "report_html"} <= set(jobs)
+
+
+def test_scenarios_plan_the_expected_jobs(demo_run):
+    work, _ = demo_run
+    jobs = planned_jobs(work, "--configfile", "config/scenarios/per-participant.yaml")
+    assert jobs.get("model_frames_participant") == 15 and jobs.get("optimise_participant") == 15
+    assert "emg_participant" not in jobs
+    jobs = planned_jobs(work, "--configfile", "config/scenarios/inverse-dynamics.yaml")
+    assert {"model_frames", "optimise", "compare"} <= set(jobs) and "emg_participant" not in jobs
 
 
 def test_bad_config_value_stops_before_any_job(demo_run):

@@ -335,12 +335,15 @@ def _check_same_times(model_t: np.ndarray, emg_t: np.ndarray, name: str) -> None
 
 def comparison_metrics(activations: pd.DataFrame, summary: pd.DataFrame | None, cohort_summary: pd.DataFrame,
                        *, method: str = "global", delay_s: float, lag_search_s: float,
-                       onset_threshold: float) -> pd.DataFrame:
+                       onset_threshold: float,
+                       participant_activations: Mapping[str, pd.DataFrame] | None = None) -> pd.DataFrame:
     """Metrics of every criterion x muscle on the cohort mean EMG and on each participant's mean EMG.
 
     Columns: ``level`` (cohort | participant), ``participant`` ("all" for the cohort), ``muscle``,
     ``criterion``, ``method`` and every key of :func:`compare_curves`. Muscles compared are those present
     in both the activations and the EMG; ``summary=None`` gives the cohort rows only.
+    ``participant_activations`` (per-participant model scaling): each participant's EMG is compared with
+    the predictions of the model scaled to that participant instead of the cohort-mean model.
     """
     _require_columns(activations, ACTIVATION_COLUMNS, "activations")
     _require_columns(cohort_summary, COHORT_COLUMNS, "cohort summary")
@@ -355,11 +358,17 @@ def comparison_metrics(activations: pd.DataFrame, summary: pd.DataFrame | None, 
         for pid, part in summary.groupby("participant", sort=True):
             emg_sets.append(("participant", str(pid), _emg_wide(part, f"EMG summary (participant {pid})")))
 
+    own = dict(participant_activations or {})
+    missing = sorted({pid for level, pid, _ in emg_sets if level == "participant"} - set(own)) if own else []
+    if missing:
+        raise ValueError(f"per-participant activations are missing for participants {missing}")
     rows = []
     for criterion in criteria:
-        pred = predicted_activation_table(activations, method=method, criterion=criterion)
-        t = pred.index.to_numpy(dtype=float)
+        cohort_pred = predicted_activation_table(activations, method=method, criterion=criterion)
         for level, pid, emg in emg_sets:
+            pred = (predicted_activation_table(own[pid], method=method, criterion=criterion)
+                    if level == "participant" and own else cohort_pred)
+            t = pred.index.to_numpy(dtype=float)
             _check_same_times(t, emg.index.to_numpy(dtype=float),
                               "cohort summary" if level == "cohort" else f"EMG summary (participant {pid})")
             for muscle in [m for m in pred.columns if m in emg.columns]:

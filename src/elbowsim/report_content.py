@@ -60,7 +60,7 @@ def methods_html(cohort: Mapping[str, Any], emg: Mapping[str, Any], model: Mappi
                   + (" and its harmonics below Nyquist" if notch.get("harmonics") else "")
                   if notch.get("enabled") else "no mains notch")
     parts.append(_p(
-        f"Processing: DC offset removed ({v('emg.remove_dc', emg.get('remove_dc', True))}); Butterworth "
+        f"Processing: DC offset removed: {v('emg.remove_dc', 'yes' if emg.get('remove_dc', True) else 'no')}; Butterworth "
         f"band-pass {v('emg.bandpass.low_hz', low)}-{v('emg.bandpass.high_hz', high)} Hz, "
         f"order {v('emg.bandpass.order_per_pass', band['order_per_pass'])} per pass, applied forward and backward "
         f"(zero phase, second-order sections; the attenuation doubles, -6 dB at the cut-offs). The upper cut-off is "
@@ -94,7 +94,10 @@ def methods_html(cohort: Mapping[str, Any], emg: Mapping[str, Any], model: Mappi
         f"{model['motion']['duration_s']:g} s; dynamics {v('model.dynamics', model['dynamics'])}; anthropometrics "
         f"({MODEL_SOURCES['anthropometrics']}): forearm+hand mass {anth['mass_fraction']:g} of body mass, forearm "
         f"length {anth['forearm_length_fraction']:g} of height, centre of mass at {anth['com_fraction']:g} of the "
-        f"forearm length, hand load {anth['hand_load_kg']:g} kg, scaled to the cohort mean. Moment arms: "
+        f"forearm length, hand load {anth['hand_load_kg']:g} kg, "
+        + ("scaled to the cohort mean (cohort-level comparison) and to each participant (each participant's EMG "
+           "is compared with its own model)" if anth.get("scaling") == "per_participant" else
+           "scaled to the cohort mean") + ". Moment arms: "
         f"{MODEL_SOURCES['moment_arms'] if model['geometry']['source'] == 'pigeon' else 'table ' + str(model['geometry']['table'])}. "
         f"Hill-type muscles ({MODEL_SOURCES['force_length']}; {MODEL_SOURCES['force_velocity']}, c = "
         f"{v('model.force_velocity.c', fv['c'])}, v0 = {v('model.force_velocity.v0_L0_per_s', fv['v0_L0_per_s'])} L0/s; "

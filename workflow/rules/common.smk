@@ -62,6 +62,18 @@ def geometry_table_input(wildcards):
     return [geometry["table"]] if geometry["source"] == "table" else []
 
 
+def per_participant_model():
+    return config["model"]["anthropometrics"]["scaling"] == "per_participant"
+
+
+def participant_activation_inputs(wildcards):
+    """Per-participant model predictions, when the model is scaled per participant."""
+    if not per_participant_model():
+        return []
+    return expand("results/{cohort}/optimisation/participants/{participant}/activations.csv",
+                  cohort=wildcards.cohort, participant=participants(wildcards.cohort))
+
+
 def emg_params(wildcards):
     return {"emg": config["emg"], "cohort": cohort_config(wildcards.cohort)}
 

@@ -10,9 +10,29 @@ rule model_frames:
         anthropometrics="results/{cohort}/model/anthropometrics.json",
     params:
         model=config["model"],
+        participant=None,
     log:
         "logs/{cohort}/model/frames.log",
     benchmark:
         "results/{cohort}/benchmarks/model_frames.tsv"
+    script:
+        "../../scripts/model_frames.py"
+
+
+# With model.anthropometrics.scaling: per_participant, one model per participant as well.
+rule model_frames_participant:
+    input:
+        participants=lambda wc: cohort_config(wc.cohort)["participants"],
+        geometry=geometry_table_input,
+    output:
+        frames="results/{cohort}/model/participants/{participant}/frames.csv",
+        anthropometrics="results/{cohort}/model/participants/{participant}/anthropometrics.json",
+    params:
+        model=config["model"],
+        participant=lambda wc: wc.participant,
+    log:
+        "logs/{cohort}/model/{participant}.log",
+    benchmark:
+        "results/{cohort}/benchmarks/model_frames_participant/{participant}.tsv"
     script:
         "../../scripts/model_frames.py"

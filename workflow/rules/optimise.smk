@@ -18,3 +18,22 @@ rule optimise:
         "results/{cohort}/benchmarks/optimise.tsv"
     script:
         "../../scripts/optimise.py"
+
+
+rule optimise_participant:
+    input:
+        frames="results/{cohort}/model/participants/{participant}/frames.csv",
+    output:
+        activations="results/{cohort}/optimisation/participants/{participant}/activations.csv",
+        solver_info="results/{cohort}/optimisation/participants/{participant}/solver_info.json",
+    params:
+        criteria=config["criteria"],
+        methods=config["methods"],
+        solvers=config.get("solvers", {}),
+        muscles=config["model"]["active_muscles"],
+    log:
+        "logs/{cohort}/optimisation/{participant}.log",
+    benchmark:
+        "results/{cohort}/benchmarks/optimise_participant/{participant}.tsv"
+    script:
+        "../../scripts/optimise.py"

@@ -109,7 +109,7 @@ properties:
         additionalProperties: false
         properties:
           source: {type: string, enum: [winter], default: winter}
-          scaling: {type: string, enum: [cohort_mean], default: cohort_mean}
+          scaling: {type: string, enum: [cohort_mean, per_participant], default: cohort_mean, description: "cohort_mean: one model on the cohort's mean mass and height; per_participant: also one model per participant, compared with that participant's EMG"}
           mass_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.2, default: 0.022}
           forearm_length_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.146}
           com_fraction: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.682}
