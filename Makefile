@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= 2
 
-.PHONY: setup run test lint lock clean
+.PHONY: setup run test lint lock clean readme-figures
 
 setup: $(VENV)/.installed
 
@@ -26,6 +26,12 @@ lint: setup
 
 test: lint
 	$(BIN)/python -m pytest
+
+# The three figures the README shows, copied from a demo run (a test checks they are up to date).
+readme-figures: run
+	mkdir -p docs/figures
+	cp results/demo/figures/fig3_objective_functions.png results/demo/figures/fig4_predicted_activations.png \
+	   results/demo/figures/fig5_prediction_vs_emg.png docs/figures/
 
 # Re-resolve the lock after changing dependencies in pyproject.toml (needs uv: pip install uv).
 lock:

@@ -20,7 +20,8 @@ configfile: "config/config.yaml"
 
 # Our own check first: it names the key, the value and what is allowed, and checks across sections.
 try:
-    config.update(validate_config(config, base_dir=Path(workflow.basedir)))
+    config.update(validate_config(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml",
+                                  base_dir=Path(workflow.basedir)))
 except ConfigError as error:
     raise WorkflowError(str(error)) from None
 validate(config, "workflow/schemas/config.schema.yaml")

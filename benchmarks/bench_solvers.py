@@ -82,7 +82,8 @@ def run(problem: Problem, name: str, repeats: int) -> list[str]:
             dc = frame_objective(cv)[ok] - g[ok]
             cvx = f"{t_cvx:.3f} s ({t_cvx / t_global:.0f}x); max diff {np.max(np.abs(dc)):.1e}"
         lines.append(
-            f"| {name} | {crit.label} | {t_global * 1e3:.1f} ms | {t_slsqp:.2f} s | {t_slsqp / t_global:.0f}x | "
+            f"| {name} | {crit.label} | {t_global * 1e3:.1f} ms | {t_global / problem.n_frames * 1e6:.1f} us | "
+            f"{t_slsqp:.2f} s | {t_slsqp / t_global:.0f}x | "
             f"{np.sum(diff > 1e-9)} / {ok.sum()} | {np.median(diff):.1e} | {np.percentile(diff, 95):.1e} | "
             f"{diff.max():.1e} | {diff.min():.1e} | {failed} | "
             f"{np.nanmax(ours['certified_gap']):.1e} | {cvx} |")
@@ -96,9 +97,9 @@ def main() -> None:
     args = parser.parse_args()
     print(f"python {platform.python_version()} on {platform.machine()}; SLSQP start 0.1, ftol 1e-10, "
           "maxiter 200; cvxpy CLARABEL")
-    print("| frames | criterion | global | SLSQP | SLSQP / global | SLSQP worse (>1e-9) | median diff | "
-          "p95 diff | max diff | min diff | SLSQP failed | max certified gap | cvxpy |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print("| frames | criterion | global | global / frame | SLSQP | SLSQP / global | SLSQP worse (>1e-9) | "
+          "median diff | p95 diff | max diff | min diff | SLSQP failed | max certified gap | cvxpy |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for line in run(default_problem(), "default 201", args.repeats):
         print(line, flush=True)
     for line in run(random_problem(args.random_frames), f"random {args.random_frames}", 1):

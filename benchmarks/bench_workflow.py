@@ -56,7 +56,7 @@ def large_cohort(work: Path, n: int) -> str:
     block = dict(config["cohorts"]["demo"])
     design = dataclasses.replace(DemoDesign.from_config(block), n_participants=n)
     out = work / "data/raw/large"
-    simulate_cohort(out, design, cohort="demo")
+    simulate_cohort(out, design, cohort="demo", match_paper_demographics=False)
     block.update(raw_dir="data/raw/large", participants="data/raw/large/participants.csv",
                  trials="data/raw/large/trials.csv", description=f"SYNTHETIC {n}-participant benchmark cohort")
     (work / "config/large.yaml").write_text(yaml.safe_dump({"run_cohorts": ["large"], "cohorts": {"large": block}}))

@@ -9,6 +9,7 @@ cohorts:
   demo:
     description: "SYNTHETIC demo cohort (15 simulated participants; see data/raw/demo/README.md)"
     synthetic: true
+    electrode_sites: "simulated; a real study would give SENIAM sites and the inter-electrode distance here"
     raw_dir: data/raw/demo
     participants: data/raw/demo/participants.csv
     trials: data/raw/demo/trials.csv

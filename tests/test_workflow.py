@@ -89,6 +89,14 @@ def test_report_html_has_every_figure_the_claims_and_the_configured_methods(demo
         assert hashlib.sha256(path.read_bytes()).hexdigest() in html
 
 
+def test_readme_figures_are_the_pipelines_figures(demo_run):
+    work, _ = demo_run
+    for name in ("fig3_objective_functions", "fig4_predicted_activations", "fig5_prediction_vs_emg"):
+        shown = ROOT / "docs" / "figures" / f"{name}.png"
+        assert filecmp.cmp(shown, work / "results/demo/figures" / f"{name}.png", shallow=False), (
+            f"{shown} is stale: run `make readme-figures`")
+
+
 def key_numbers(work: Path) -> pd.DataFrame:
     act = pd.read_csv(work / "results/demo/optimisation/activations.csv")
     peaks = (act[act["method"] == "global"].groupby(["criterion", "muscle"])["activation"].max()

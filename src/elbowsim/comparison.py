@@ -1,6 +1,6 @@
 """Predicted activations against EMG: curve metrics, repeated-measures tests, solver check, paper claims.
 
-Conventions used throughout (see docs/comparison.md):
+Conventions used throughout (see the README's section "Comparing predictions with EMG"):
 
 - ``predicted`` is a model activation curve, ``observed`` the EMG envelope normalised to MVC, both on the
   same uniform time grid (the 201 model frames over one 2-s cycle).
@@ -736,7 +736,7 @@ def paper_claims(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metric
                  little_threshold: float = 0.05, silent_threshold: float = 0.01,
                  c1_quantity: str = "normalised_force",
                  sharing_muscles: Sequence[str] = ("biceps", "brachioradialis")) -> pd.DataFrame:
-    """The paper's claims C1-C4, each measured on the data (definitions in docs/comparison.md).
+    """The paper's claims C1-C4, each measured on the data (definitions in the README's section "Comparing predictions with EMG").
 
     Columns: ``claim``, ``statement``, ``quantity`` (what was measured), ``value`` (the numbers, as text),
     ``holds`` (bool), ``method``. ``metrics`` are the cohort rows of :func:`comparison_metrics` for this

@@ -4,7 +4,7 @@ Everything here is simulated; no recording of a person is involved. The simulato
 the layout a real study of this design produces (one folder per participant; three MVC trials and one
 task trial; one Consensys CSV per unit per trial, gzip-compressed) plus the ground truth beside it.
 
-Signal model (details and limits in docs/demo.md):
+Signal model (details and limits in the README's section "The demo cohort"):
 - ground-truth activation (fraction of MVC): the gravity + inertia demand of the cosine motion, scaled
   up while shortening and down while lengthening, shared between flexors with an angle-dependent
   weight, plus co-contraction, braking bursts of the antagonist at the reversals, cycle-to-cycle gain
@@ -710,11 +710,14 @@ def _truncate(csv_bytes: bytes, fraction: float) -> bytes:
 
 
 def simulate_cohort(out_dir: Path, design: DemoDesign, seed: int = DEFAULT_SEED, cohort: str = "demo",
-                    participants: Sequence[str] | None = None) -> list[Path]:
+                    participants: Sequence[str] | None = None,
+                    match_paper_demographics: bool | None = None) -> list[Path]:
     """Write a cohort (``demo`` or ``hostile``) to ``out_dir``; returns the written paths, sorted.
 
     ``participants`` restricts the output to some ids; each participant's files are identical to
-    those of a full run because every participant draws from its own seeded stream."""
+    those of a full run because every participant draws from its own seeded stream.
+    ``match_paper_demographics`` (default: for the demo cohort) makes the sample match the paper's
+    cohort statistics exactly; plain draws otherwise (large benchmark cohorts)."""
     if cohort not in COHORT_TAGS:
         raise DemoConfigError(f"cohort must be one of {sorted(COHORT_TAGS)}, got {cohort!r}")
     ids = participant_ids(cohort, design)
@@ -723,7 +726,8 @@ def simulate_cohort(out_dir: Path, design: DemoDesign, seed: int = DEFAULT_SEED,
     if unknown:
         raise DemoConfigError(f"participants {unknown} are not in the {cohort} cohort (ids {ids[0]}..{ids[-1]})")
     out_dir = Path(out_dir)
-    demographics = draw_demographics(_rng(seed, cohort, 0, 0), ids, match_paper=cohort == "demo")
+    match = cohort == "demo" if match_paper_demographics is None else match_paper_demographics
+    demographics = draw_demographics(_rng(seed, cohort, 0, 0), ids, match_paper=match)
     problems = {(p.participant, p.trial): p for p in HOSTILE_PROBLEMS} if cohort == "hostile" else {}
     files: dict[Path, bytes] = {}
     sheets: dict[str, list[list[str]]] = {k: [] for k in ("participants", "trials", "activation", "mvc",

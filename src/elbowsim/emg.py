@@ -36,7 +36,7 @@ class ChannelRef:
 
 @dataclass(frozen=True)
 class EmgSettings:
-    """Every parameter of the EMG stage for one cohort (see docs/emg.md for meanings and sources)."""
+    """Every parameter of the EMG stage for one cohort (see the README's section "EMG processing" for meanings and sources)."""
 
     sampling_rate_hz: float
     channel_map: dict[str, ChannelRef]

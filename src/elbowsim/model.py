@@ -42,7 +42,7 @@ GEOMETRY_SOURCES = ("pigeon", "table")
 ANGLE_RANGE_TOLERANCE_DEG = 1e-9
 ANTHROPOMETRIC_SCALINGS = ("cohort_mean", "per_participant")
 
-# Keys that config/config.yaml may omit, with their defaults (sources in docs/model.md).
+# Keys that config/config.yaml may omit, with their defaults (sources in the README's section "The elbow model").
 OPTIONAL_DEFAULTS: dict[str, Any] = {
     "anthropometrics.hand_load_lever_fraction": 1.0,  # load at the forearm's far end (model.md: m_load g L)
     "geometry.table_tolerance_m": 0.002,

@@ -55,7 +55,9 @@ def methods_html(cohort: Mapping[str, Any], emg: Mapping[str, Any], model: Mappi
         f"participants with usable EMG.{synthetic} Surface EMG from Shimmer3 ExG units, sampled at "
         f"{v('cohort.sampling_rate_hz', f'{fs:g}')} Hz (24-bit ADC; the unit's hardware anti-alias filter as "
         f"configured in Consensys; ExG gain {v('cohort.gain', cohort.get('gain'))}). Muscles and channels: "
-        + ", ".join(f"{m} on unit {c['unit']} {c['channel']}" for m, c in cohort["channel_map"].items()) + "."))
+        + ", ".join(f"{m} on unit {c['unit']} {c['channel']}" for m, c in cohort["channel_map"].items()) + ". "
+        + "Electrode sites: " + v("cohort.electrode_sites", cohort.get("electrode_sites") or
+                                   "not given (set cohorts.<name>.electrode_sites)") + "."))
     notch_text = (f"a notch at {notch.get('mains_hz')} Hz (Q = {notch.get('quality_factor')})"
                   + (" and its harmonics below Nyquist" if notch.get("harmonics") else "")
                   if notch.get("enabled") else "no mains notch")

@@ -2,7 +2,7 @@
 
 The header lines are checked by hand; the numeric block is parsed with one ``pandas.read_csv``
 call (C engine) and validated with vectorised checks, so reading costs little more than the
-parse itself. See docs/shimmer-reader.md for the variants accepted and the refusals.
+parse itself. See the README's section "Reading Shimmer exports" for the variants accepted and the refusals.
 """
 
 from __future__ import annotations

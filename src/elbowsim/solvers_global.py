@@ -12,14 +12,16 @@ Every frame is: minimise ``sum_i f_i(a_i)`` subject to ``sum_i c_i a_i = b`` and
   every other muscle is at a bound or a free "responder" on the convex side, where ``g'(y_i) = lambda w_i``
   has the unique solution ``y = phi(lambda w_i)``. Each pattern (responder / lower / upper / concave-free,
   per muscle) is enumerated: vertices exactly; patterns without a concave-free muscle are convex (multiplier
-  by safeguarded Newton, lower bound = Lagrangian dual value); patterns with one are solved by branch and
-  bound on that muscle's activation (cells dropped when the residual, a nondecreasing plus a nonincreasing
-  part, cannot vanish, or when their chord-relaxed dual bound exceeds the best cost). The certificate is
+  by safeguarded Newton on the breakpoint segment holding the root, lower bound = Lagrangian dual value);
+  patterns with one are solved by branch and bound on that muscle's activation (cells dropped when the
+  residual, a nondecreasing plus a nonincreasing part, cannot vanish, or when their chord-relaxed dual
+  bound exceeds the best cost; cells cut around the residual's secant root). The certificate is
   ``certified_gap = best - min(lower bounds of everything not ruled out)``.
 """
 
 from __future__ import annotations
 
+import functools
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -89,18 +91,41 @@ def polish_constraint(a: np.ndarray, frames: FrameArrays, slack: np.ndarray) -> 
 
     Returns the polished activations and whether the row is feasible (slack stays within its bounds).
     """
+    return _polish(a, frames.coef, frames.rhs, frames.lower, frames.upper, frames.moment_scale(), slack)
+
+
+def _polish(a: np.ndarray, coef: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+            scale: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """polish_constraint on plain per-row arrays (scale: the rows' moment_scale)."""
     rows = np.arange(a.shape[0])
-    c_s = frames.coef[rows, slack]
+    c_s = coef[rows, slack]
     ok = c_s != 0
-    rest = np.einsum("ij,ij->i", frames.coef, a) - c_s * a[rows, slack]
-    new = np.where(ok, (frames.rhs - rest) / np.where(ok, c_s, 1.0), a[rows, slack])
-    lo, hi = frames.lower[rows, slack], frames.upper[rows, slack]
+    a_s = a[rows, slack]
+    rest = np.einsum("ij,ij->i", coef, a) - c_s * a_s
+    new = np.where(ok, (rhs - rest) / np.where(ok, c_s, 1.0), a_s)
+    lo, hi = lower[rows, slack], upper[rows, slack]
     width_tol = 1e-9 * np.maximum(hi - lo, 1e-300) + 1e-13
     inside = (new >= lo - width_tol) & (new <= hi + width_tol)
     out = a.copy()
     out[rows, slack] = np.clip(new, lo, hi)
-    residual = np.abs(np.einsum("ij,ij->i", frames.coef, out) - frames.rhs)
-    return out, inside & (residual <= 1e-10 * frames.moment_scale())
+    residual = np.abs(np.einsum("ij,ij->i", coef, out) - rhs)
+    return out, inside & (residual <= 1e-10 * scale)
+
+
+@functools.lru_cache(maxsize=8)
+def _vertex_layout(m: int) -> tuple[np.ndarray, np.ndarray]:
+    """The vertices' order: slack muscle s = 0..m-1, then the bound combinations of the others
+    (itertools.product order); returns (slack muscle per vertex, which other muscles sit at their upper
+    bound)."""
+    combos = np.array(list(itertools.product((False, True), repeat=m - 1)), dtype=bool).reshape(2 ** (m - 1), m - 1)
+    slack = np.repeat(np.arange(m), combos.shape[0])
+    at_upper = np.zeros((slack.size, m), dtype=bool)
+    for s in range(m):
+        others = [i for i in range(m) if i != s]
+        at_upper[s * combos.shape[0]:(s + 1) * combos.shape[0], others] = combos
+    slack.setflags(write=False)
+    at_upper.setflags(write=False)  # cached: shared by every call
+    return slack, at_upper
 
 
 def vertex_candidates(frames: FrameArrays) -> np.ndarray:
@@ -109,18 +134,20 @@ def vertex_candidates(frames: FrameArrays) -> np.ndarray:
     Returns candidates (frames x V x muscles) with NaN rows where the vertex is not feasible.
     """
     n, m = frames.shape
-    combos = np.array(list(itertools.product((False, True), repeat=m - 1)), dtype=bool).reshape(2 ** (m - 1), m - 1)
-    out = []
-    for s in range(m):
-        others = [i for i in range(m) if i != s]
-        for combo in combos:
-            a = frames.lower.copy()
-            if others:
-                a[:, others] = np.where(combo, frames.upper[:, others], frames.lower[:, others])
-            polished, ok = polish_constraint(a, frames, np.full(n, s))
-            polished[~ok] = np.nan
-            out.append(polished)
-    return np.stack(out, axis=1)
+    slack, at_upper = _vertex_layout(m)
+    c, lo, hi = frames.coef, frames.lower, frames.upper
+    a = np.where(at_upper[None], hi[:, None, :], lo[:, None, :])
+    c_s, lo_s, hi_s = c[:, slack], lo[:, slack], hi[:, slack]
+    ok = c_s != 0
+    rest = np.einsum("ivj,ij->iv", a, c) - c_s * lo_s
+    new = np.where(ok, (frames.rhs[:, None] - rest) / np.where(ok, c_s, 1.0), lo_s)
+    width_tol = 1e-9 * np.maximum(hi_s - lo_s, 1e-300) + 1e-13
+    inside = (new >= lo_s - width_tol) & (new <= hi_s + width_tol)
+    onehot = np.arange(m)[None, :] == slack[:, None]
+    a = np.where(onehot[None], np.clip(new, lo_s, hi_s)[:, :, None], a)
+    residual = np.abs(np.einsum("ivj,ij->iv", a, c) - frames.rhs[:, None])
+    feasible = inside & (residual <= 1e-10 * frames.moment_scale()[:, None])
+    return np.where(feasible[:, :, None], a, np.nan)
 
 
 def choose_best(candidates: np.ndarray, costs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -129,8 +156,12 @@ def choose_best(candidates: np.ndarray, costs: np.ndarray) -> tuple[np.ndarray, 
     costs = np.where(np.isfinite(costs), costs, np.inf)
     best = costs.min(axis=1)
     near = costs <= best[:, None] + TIE_TOLERANCE * (1.0 + np.abs(best[:, None]))
-    squares = np.where(near, np.nansum(candidates**2, axis=2), np.inf)
-    pick = np.argmin(squares, axis=1)
+    pick = np.argmin(costs, axis=1)  # the only near candidate, where there is one
+    tied = near.sum(axis=1) > 1
+    if tied.any():
+        # (Candidates are all-NaN rows or finite ones; NaN rows cost inf and are never near.)
+        squares = np.where(near, (candidates * candidates).sum(axis=2), np.inf)
+        pick = np.where(tied, np.argmin(squares, axis=1), pick)
     rows = np.arange(candidates.shape[0])
     return candidates[rows, pick], best
 
@@ -261,8 +292,10 @@ class SigmoidShape:
     def _power(self, y: np.ndarray, e: float) -> np.ndarray:
         # Integer exponents by multiplication: several times faster than the general power.
         if float(e).is_integer() and 0 <= e <= 8:
-            out = np.ones_like(y)
-            for _ in range(int(e)):
+            if e == 0:
+                return np.ones_like(y)
+            out = y
+            for _ in range(int(e) - 1):
                 out = out * y
             return out
         return y**e
@@ -276,6 +309,17 @@ class SigmoidShape:
         y_km1 = self._power(y, self.k - 1.0)
         g = self.k * y_km1 / (1.0 + y_km1 * y) ** 2
         return -g if self.decreasing else g
+
+    def d12(self, y: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(d1(y), d2(y)) sharing the powers, for y > 0."""
+        y = np.maximum(y, 1e-300)
+        y_km2 = self._power(y, self.k - 2.0) if self.k >= 2 else y ** (self.k - 2.0)
+        y_km1 = y_km2 * y
+        z = y_km1 * y
+        one_z = 1.0 + z
+        g1 = self.k * y_km1 / (one_z * one_z)
+        g2 = self.k * y_km2 * ((self.k - 1.0) - (self.k + 1.0) * z) / (one_z * one_z * one_z)
+        return (-g1, -g2) if self.decreasing else (g1, g2)
 
     def d2(self, y: np.ndarray) -> np.ndarray:
         y = np.maximum(y, 1e-300)
@@ -294,20 +338,24 @@ class _ConvexSideInverse:
         self.shape = shape
         self.y = np.linspace(lo, hi, points)
         self.gp = shape.d1(self.y)
+        self.y0, self.dy, self.cells = lo, (hi - lo) / (points - 1), points - 1
 
     def __call__(self, mu: np.ndarray) -> np.ndarray:
         if self.y[-1] <= self.y[0]:
             return np.full_like(mu, self.y[0])
-        idx = np.clip(np.searchsorted(self.gp, mu), 1, len(self.y) - 1)
-        y_a, y_b = self.y[idx - 1], self.y[idx]
-        g_a, g_b = self.gp[idx - 1], self.gp[idx]
-        frac = np.clip((mu - g_a) / np.where(g_b > g_a, g_b - g_a, 1.0), 0.0, 1.0)
-        y = y_a + frac * (y_b - y_a)
-        # Newton steps inside the bracketing table cell: machine precision away from the inflection.
+        # Linear interpolation in the table (g' increases along it), then Newton steps kept inside the
+        # table cell that holds the interpolated point, which also holds the root: machine precision away
+        # from the inflection.
+        y = np.interp(mu, self.gp, self.y)
+        y_a = self.y0 + np.minimum(np.maximum(np.floor((y - self.y0) / self.dy), 0), self.cells - 1) * self.dy
+        y_b = y_a + self.dy
+        np.minimum(y_a, y, out=y_a)
+        np.maximum(y_b, y, out=y_b)
         for _ in range(2):
-            curv = self.shape.d2(y)
-            step = np.where(curv > 0, (self.shape.d1(y) - mu) / np.where(curv > 0, curv, 1.0), 0.0)
-            y = np.clip(y - step, y_a, y_b)
+            g1, curv = self.shape.d12(y)
+            pos = curv > 0
+            step = np.where(pos, (g1 - mu) / np.where(pos, curv, 1.0), 0.0)
+            y = np.minimum(np.maximum(y - step, y_a), y_b)
         return y
 
 
@@ -315,6 +363,7 @@ class _ConvexSideInverse:
 _RESP, _LOW, _UP, _FREE = 0, 1, 2, 3
 
 
+@functools.lru_cache(maxsize=8)
 def _patterns(m: int) -> np.ndarray:
     """Every pattern with at most one concave-free muscle and at least one responder (patterns with all
     muscles but one at bounds are polygon vertices, enumerated exactly elsewhere)."""
@@ -323,7 +372,9 @@ def _patterns(m: int) -> np.ndarray:
         if codes.count(_FREE) > 1 or _RESP not in codes:
             continue
         out.append(codes)
-    return np.array(out, dtype=int).reshape(-1, m)
+    patterns = np.array(out, dtype=int).reshape(-1, m)
+    patterns.setflags(write=False)  # cached: shared by every call
+    return patterns
 
 
 @dataclass
@@ -336,15 +387,6 @@ class _SigmoidSetup:
     conv_hi: np.ndarray
     conc_lo: np.ndarray
     conc_hi: np.ndarray
-
-
-def _responder_activation(setup: _SigmoidSetup, lam: np.ndarray, c: np.ndarray, u: np.ndarray, v: np.ndarray,
-                          conv_lo: np.ndarray, conv_hi: np.ndarray) -> np.ndarray:
-    """Activation of a convex-side responder at multiplier lam: g'(y) = lam c / u, clipped to the side."""
-    safe_u = np.where(u > 0, u, 1.0)
-    y = setup.phi(lam[:, None] * c / safe_u)
-    a = (y - v) / safe_u
-    return np.clip(a, conv_lo, conv_hi)
 
 
 def solve_sigmoid(frames: FrameArrays, shape: SigmoidShape, u: np.ndarray, v: np.ndarray) -> GlobalSolution:
@@ -392,8 +434,13 @@ def solve_sigmoid(frames: FrameArrays, shape: SigmoidShape, u: np.ndarray, v: np
 
     # 1. Vertices: exact points, an upper bound to prune with and the degenerate all-bounds optima.
     verts = vertex_candidates(frames)
-    vert_cost = np.where(np.isnan(verts).any(axis=2), np.inf,
-                         np.nansum(cost_terms(np.nan_to_num(verts), u[:, None], v[:, None]), axis=2))
+    # Every muscle but the slack one sits at a bound, whose cost terms are computed once per frame.
+    v_slack, v_upper = _vertex_layout(m)
+    v_idx = np.arange(v_slack.size)
+    terms = np.where(v_upper[None], cost_terms(hi, u, v)[:, None, :], cost_terms(lo, u, v)[:, None, :])
+    a_slack = np.nan_to_num(verts[:, v_idx, v_slack])
+    terms[:, v_idx, v_slack] = cost_terms(a_slack, u[:, v_slack], v[:, v_slack])
+    vert_cost = np.where(np.isnan(verts[:, :, 0]), np.inf, terms.sum(axis=2))
     upper_bound = vert_cost.min(axis=1)
     cand_a = [verts]
     cand_cost = [vert_cost]
@@ -401,10 +448,14 @@ def solve_sigmoid(frames: FrameArrays, shape: SigmoidShape, u: np.ndarray, v: np
 
     patterns = _patterns(m)
     muscles = np.arange(m)
-    pat_valid = np.all(valid[:, muscles[None, :], patterns], axis=2)  # frames x patterns
-    pat_lb = np.sum(lb_option[:, muscles[None, :], patterns], axis=2)
-    pat_mlo = np.sum(m_lo[:, muscles[None, :], patterns], axis=2)
-    pat_mhi = np.sum(m_hi[:, muscles[None, :], patterns], axis=2)
+    # Per pattern (frames x patterns): all options valid, least cost, least and largest moment.
+    pat_valid = valid[:, 0, patterns[:, 0]]
+    pat_lb, pat_mlo, pat_mhi = (x[:, 0, patterns[:, 0]] for x in (lb_option, m_lo, m_hi))
+    for i in muscles[1:]:
+        pat_valid = pat_valid & valid[:, i, patterns[:, i]]
+        pat_lb = pat_lb + lb_option[:, i, patterns[:, i]]
+        pat_mlo = pat_mlo + m_lo[:, i, patterns[:, i]]
+        pat_mhi = pat_mhi + m_hi[:, i, patterns[:, i]]
     tol_m = 1e-12 * scale[:, None]
     live = (pat_valid & (pat_mlo <= frames.rhs[:, None] + tol_m) & (pat_mhi >= frames.rhs[:, None] - tol_m)
             & (pat_lb <= upper_bound[:, None] + TIE_TOLERANCE * (1 + np.abs(upper_bound[:, None]))))
@@ -413,7 +464,7 @@ def solve_sigmoid(frames: FrameArrays, shape: SigmoidShape, u: np.ndarray, v: np
     # 2. Patterns without a concave-free muscle: one multiplier root of a nondecreasing residual.
     rows, pats = np.nonzero(live & ~has_free[None, :])
     if rows.size:
-        a_rows, cost_rows, lb_rows = _solve_responder_patterns(frames, setup, rows, patterns[pats])
+        a_rows, cost_rows, lb_rows = _solve_responder_patterns(frames, setup, rows, patterns[pats], scale)
         _scatter(cand_a, cand_cost, lower_bounds, n, m, rows, a_rows, cost_rows, lb_rows)
         upper_bound = np.minimum(upper_bound, _group_min(n, rows, cost_rows))
 
@@ -421,7 +472,7 @@ def solve_sigmoid(frames: FrameArrays, shape: SigmoidShape, u: np.ndarray, v: np
     rows, pats = np.nonzero(live & has_free[None, :])
     if rows.size:
         a_rows, cost_rows, lb_rows, cell_rows = _solve_free_patterns(frames, setup, rows, patterns[pats],
-                                                                      upper_bound)
+                                                                      upper_bound, scale)
         _scatter(cand_a, cand_cost, lower_bounds, n, m, cell_rows, a_rows, cost_rows, lb_rows)
 
     all_a = np.concatenate(cand_a, axis=1)
@@ -457,21 +508,37 @@ def _scatter(cand_a: list, cand_cost: list, lower_bounds: list, n: int, m: int, 
     lower_bounds.append(_group_min(n, rows, lb_rows))
 
 
-def _row_view(frames: FrameArrays, setup: _SigmoidSetup, rows: np.ndarray) -> dict[str, np.ndarray]:
-    return {"c": frames.coef[rows], "lo": frames.lower[rows], "hi": frames.upper[rows],
-            "rhs": frames.rhs[rows], "u": setup.u[rows], "v": setup.v[rows],
-            "conv_lo": setup.conv_lo[rows], "conv_hi": setup.conv_hi[rows],
-            "conc_lo": setup.conc_lo[rows], "conc_hi": setup.conc_hi[rows]}
+def _row_view(frames: FrameArrays, setup: _SigmoidSetup, rows: np.ndarray, codes: np.ndarray,
+              scale: np.ndarray) -> dict[str, np.ndarray]:
+    """Per-(frame, pattern) row arrays, with the pattern's constants precomputed once."""
+    d = {"c": frames.coef[rows], "lo": frames.lower[rows], "hi": frames.upper[rows],
+         "rhs": frames.rhs[rows], "u": setup.u[rows], "v": setup.v[rows],
+         "conv_lo": setup.conv_lo[rows], "conv_hi": setup.conv_hi[rows],
+         "conc_lo": setup.conc_lo[rows], "conc_hi": setup.conc_hi[rows], "scale": scale[rows]}
+    d["safe_u"] = np.where(d["u"] > 0, d["u"], 1.0)
+    d["w"] = d["c"] / d["safe_u"]
+    d["is_resp"] = codes == _RESP
+    d["fixed_a"] = np.where(codes == _UP, d["hi"], d["lo"])
+    return d
 
 
-def _pattern_activation(setup: _SigmoidSetup, d: dict[str, np.ndarray], codes: np.ndarray,
-                        lam: np.ndarray, idx: np.ndarray) -> np.ndarray:
+def _sel(x: np.ndarray, idx: np.ndarray, full: bool) -> np.ndarray:
+    return x if full else x[idx]
+
+
+def _pattern_activation(setup: _SigmoidSetup, d: dict[str, np.ndarray], lam: np.ndarray,
+                        idx: np.ndarray, full: bool = False) -> np.ndarray:
     """Activations of a pattern at multiplier lam for rows idx (concave-free muscles left at their lower
-    bound; the caller sets them)."""
-    resp = _responder_activation(setup, lam, d["c"][idx], d["u"][idx], d["v"][idx], d["conv_lo"][idx],
-                                 d["conv_hi"][idx])
-    cd = codes[idx]
-    return np.where(cd == _RESP, resp, np.where(cd == _UP, d["hi"][idx], d["lo"][idx]))
+    bound; the caller sets them). Responders: g'(y) = lam c / u on the convex side, clipped to it.
+    full: idx is every row in order (no indexing needed)."""
+    # Only the responders' entries are computed (the inverse is the expensive part).
+    a = _sel(d["fixed_a"], idx, full).copy()
+    rr, kk = np.nonzero(_sel(d["is_resp"], idx, full))
+    if rr.size:
+        at = (rr if full else idx[rr], kk)
+        y = setup.phi(lam[rr] * d["w"][at])
+        a[rr, kk] = np.minimum(np.maximum((y - d["v"][at]) / d["safe_u"][at], d["conv_lo"][at]), d["conv_hi"][at])
+    return a
 
 
 def _lagrangian_terms(shape: SigmoidShape, a: np.ndarray, lam: np.ndarray, d: dict[str, np.ndarray],
@@ -481,18 +548,20 @@ def _lagrangian_terms(shape: SigmoidShape, a: np.ndarray, lam: np.ndarray, d: di
 
 
 def _solve_responder_patterns(frames: FrameArrays, setup: _SigmoidSetup, rows: np.ndarray,
-                              codes: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+                              codes: np.ndarray, scale: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Patterns without a concave-free muscle: a convex problem in the responders.
 
-    The multiplier is found by safeguarded Newton on the nondecreasing residual; the certificate is the
-    Lagrangian dual value at the final multiplier, a lower bound on every point of the pattern.
+    The multiplier is found by safeguarded Newton on the nondecreasing residual, started on the segment
+    between consecutive breakpoints (responders entering or leaving their convex side) that holds the
+    root; the certificate is the Lagrangian dual value at the final multiplier, a lower bound on every point
+    of the pattern (for any multiplier).
     """
-    d = _row_view(frames, setup, rows)
+    d = _row_view(frames, setup, rows, codes, scale)
     shape = setup.shape
     c, u, v = d["c"], d["u"], d["v"]
     resp = (codes == _RESP) & (c != 0)
-    safe_u = np.where(u > 0, u, 1.0)
-    w = np.where(resp, c / safe_u, 1.0)
+    w = np.where(resp, d["w"], 1.0)
+    w2 = w * w
     mu_a = shape.d1(u * d["conv_lo"] + v)
     mu_b = shape.d1(u * d["conv_hi"] + v)
     lam_ends = np.stack([mu_a / w, mu_b / w], axis=2)
@@ -504,26 +573,65 @@ def _solve_responder_patterns(frames: FrameArrays, setup: _SigmoidSetup, rows: n
     lam_lo = lam_lo - 1e-12 * np.abs(lam_lo)
     lam_hi = lam_hi + 1e-12 * np.abs(lam_hi)
     all_idx = np.arange(rows.size)
-    tol = 1e-12 * frames.moment_scale()[rows]
+    tol = 1e-12 * d["scale"]
 
     def residual(lam: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        a = _pattern_activation(setup, d, codes, lam, idx)
-        f = np.einsum("ij,ij->i", c[idx], a) - d["rhs"][idx]
-        interior = resp[idx] & (a > d["conv_lo"][idx]) & (a < d["conv_hi"][idx])
-        curv = shape.d2(u[idx] * a + v[idx])
-        slope = np.sum(np.where(interior & (curv > 0), c[idx] ** 2 / np.where(curv > 0, curv, 1.0)
-                                / safe_u[idx] ** 2, 0.0), axis=1)
+        # The solver passes sorted subsets of distinct rows, so a full-size idx is every row in order.
+        full = idx.size == rows.size
+        a = _pattern_activation(setup, d, lam, idx, full)
+        f = np.einsum("ij,ij->i", _sel(c, idx, full), a) - _sel(d["rhs"], idx, full)
+        interior = _sel(resp, idx, full) & (a > _sel(d["conv_lo"], idx, full)) & (a < _sel(d["conv_hi"], idx, full))
+        ii, kk = np.nonzero(interior)
+        at = (ii if full else idx[ii], kk)
+        curv = shape.d2(u[at] * a[ii, kk] + v[at])
+        pos = curv > 0
+        slope = np.bincount(ii, weights=np.where(pos, w2[at] / np.where(pos, curv, 1.0), 0.0), minlength=a.shape[0])
         return f, slope, a
 
-    f_lo, _, _ = residual(lam_lo, all_idx)
-    f_hi, _, _ = residual(lam_hi, all_idx)
+    # Responders' activations grow about like lam^(1/(k-1)) where g'(y) ~ k y^(k-1) (small y): Newton
+    # runs in that variable.
+    power = max(shape.k - 1.0, 1.0) if not shape.decreasing else 1.0
+    # The residual at every breakpoint (where a responder leaves or reaches an end of its convex side):
+    # between consecutive breakpoints the same responders move and the residual is smooth, so Newton
+    # started on the bracketing segment converges in a few steps.
+    n_rows = rows.size
+    ends = np.where(resp[:, :, None], lam_ends, lam_lo[:, None, None]).reshape(n_rows, -1)
+    breaks = np.sort(np.concatenate([lam_lo[:, None], np.clip(ends, lam_lo[:, None], lam_hi[:, None]),
+                                     lam_hi[:, None]], axis=1), axis=1)
+    n_b = breaks.shape[1]
+    # Only the ends of responders of patterns with two or more responders need evaluating. Elsewhere an
+    # end is a non-responder's placeholder (lam_lo: residual f_lo) or an end of the single responder, at
+    # which it sits at the end of its convex side, as at lam_lo or lam_hi (f_lo at its smaller end, f_hi
+    # at its larger one).
+    pair = np.where(resp[:, :, None], lam_ends, lam_lo[:, None, None])
+    top = np.where(pair[:, :, 1] >= pair[:, :, 0], 1, 0)
+    larger = resp[:, :, None] & (np.arange(2)[None, None, :] == top[:, :, None])
+    sweep = np.repeat(resp & (resp.sum(axis=1) >= 2)[:, None], 2, axis=1)
+    ends_r, ends_k = np.nonzero(sweep)
+    lam_e = np.clip(ends[ends_r, ends_k], lam_lo[ends_r], lam_hi[ends_r])
+    # At the bracket ends every responder sits at an end of its convex side (the lower one at lam_lo when
+    # c > 0), so those residuals need no inverse.
+    up_w = d["w"] > 0
+    a_lo = np.where(resp, np.where(up_w, d["conv_lo"], d["conv_hi"]), d["fixed_a"])
+    a_hi = np.where(resp, np.where(up_w, d["conv_hi"], d["conv_lo"]), d["fixed_a"])
+    f_lo = np.einsum("ij,ij->i", c, a_lo) - d["rhs"]
+    f_hi = np.einsum("ij,ij->i", c, a_hi) - d["rhs"]
+    inner = np.where(larger.reshape(n_rows, -1), f_hi[:, None], f_lo[:, None])
+    if ends_r.size:
+        inner[ends_r, ends_k], _, _ = residual(lam_e, ends_r)
+    order = np.argsort(np.clip(ends, lam_lo[:, None], lam_hi[:, None]), axis=1, kind="stable")
+    f_b = np.concatenate([f_lo[:, None], np.take_along_axis(inner, order, axis=1), f_hi[:, None]], axis=1)
     in_range = (f_lo <= tol) & (f_hi >= -tol)
-    lam = _safeguarded_newton(residual, lam_lo, lam_hi, f_lo, f_hi, tol)
-    _, _, a = residual(lam, all_idx)
+    seg = np.clip(np.argmax(f_b >= 0, axis=1), 1, n_b - 1)
+    seg = np.where((f_b >= 0).any(axis=1), seg, n_b - 1)
+    lam, a, seen = _safeguarded_newton(residual, breaks[all_idx, seg - 1], breaks[all_idx, seg],
+                                       f_b[all_idx, seg - 1], f_b[all_idx, seg], tol, power=power, points=c.shape[1])
+    redo = np.nonzero(~seen)[0]
+    if redo.size:
+        a[redo] = residual(lam[redo], redo)[2]
     interior = resp & (a > d["lo"]) & (a < d["hi"])
     slack = np.argmax(np.where(interior, np.abs(c), -1.0), axis=1)
-    sub = frames.take(rows)
-    polished, feasible = polish_constraint(a, sub, slack)
+    polished, feasible = _polish(a, c, d["rhs"], d["lo"], d["hi"], d["scale"], slack)
     ok = in_range & feasible
     cost = np.where(ok, shape.value(u * polished + v).sum(axis=1), np.inf)
     dual = _lagrangian_terms(shape, a, lam, d, all_idx).sum(axis=1) + lam * d["rhs"]
@@ -533,62 +641,104 @@ def _solve_responder_patterns(frames: FrameArrays, setup: _SigmoidSetup, rows: n
 
 
 def _safeguarded_newton(fun: Callable, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray, f_hi: np.ndarray,
-                        tol: np.ndarray, max_iter: int = 100) -> np.ndarray:
-    """Root of nondecreasing residuals (f, slope, _) = fun(x, rows) on [lo, hi]: Newton steps kept inside
-    the bracket, bisection otherwise; stops at |f| <= tol or a bracket of rounding width."""
-    lo, hi = lo.copy(), hi.copy()
-    # Multipliers span many orders of magnitude: start at 0 when it splits the bracket, and bisect
-    # geometrically while the bracket is one-signed and wide.
-    x = np.where((lo < 0) & (hi > 0), 0.0, 0.5 * (lo + hi))
-    x = np.where(f_lo >= 0, lo, np.where(f_hi <= 0, hi, x))
+                        tol: np.ndarray, max_iter: int = 100, power: float = 1.0,
+                        points: int = 0) -> np.ndarray | tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Root of nondecreasing residuals (f, slope, _) = fun(x, rows) on [lo, hi], stopping at |f| <= tol or a
+    bracket of rounding width (relative, or 1e-15 of the initial bracket's largest magnitude).
+
+    The iteration runs in t = sign(x) |x|^(1/power), in which the residual is closer to linear (responders
+    grow about like x^(1/power)): Newton steps kept inside the bracket, else the secant of the bracket ends
+    (regula falsi), else bisection (geometric while the bracket is one-signed and wide). Only the bracket
+    and the stopping rule decide the result, so the safeguards keep it a root whatever the steps do.
+    With points = m > 0 it returns (x, fun's third output (rows x m) at x, whether x was evaluated there)
+    so that the caller re-evaluates only the rest.
+    """
+    e = float(power)
+
+    def to_t(x: np.ndarray) -> np.ndarray:
+        return x if e == 1.0 else np.sign(x) * np.abs(x) ** (1.0 / e)
+
+    def to_x(t: np.ndarray) -> np.ndarray:
+        return t if e == 1.0 else np.sign(t) * np.abs(t) ** e
+
+    x_lo, x_hi = lo, hi
+    # Brackets narrower than this are rounding: 1e-15 of the largest multiplier of the initial bracket.
+    floor = 1e-15 * np.maximum(np.abs(lo), np.abs(hi)) + 1e-300
+    a_t, b_t = to_t(lo), to_t(hi)
+    fa, fb = f_lo.copy(), f_hi.copy()
+    df = fb - fa
+    frac = np.clip(np.where(df > 0, -fa / np.where(df > 0, df, 1.0), 0.5), 0.0, 1.0)
+    t = a_t + frac * (b_t - a_t)
+    x = np.where(f_lo >= -tol, lo, np.where(f_hi <= tol, hi, np.clip(to_x(t), lo, hi)))
     active = np.nonzero((f_lo < -tol) & (f_hi > tol))[0]
-    width = hi - lo
+    # points > 0: also keep fun's third output (points columns) where x was evaluated.
+    out = np.full((lo.size, max(points, 1)), np.nan)
+    seen = np.zeros(lo.size, dtype=bool)
+    width = b_t - a_t
     for it in range(max_iter):
         if active.size == 0:
             break
-        xa = x[active]
-        f, slope, _ = fun(xa, active)
+        ta = t[active]
+        xa = np.clip(to_x(ta), x_lo[active], x_hi[active])
+        f, slope, pts = fun(xa, active)
+        if e != 1.0:
+            slope = slope * (e * np.abs(ta) ** (e - 1.0))
         neg, pos = f < 0, f > 0
-        lo[active] = np.where(neg, xa, lo[active])
-        hi[active] = np.where(pos, xa, hi[active])
-        a, b = lo[active], hi[active]
-        newton = xa - f / np.where(slope > 0, slope, np.inf)
-        # Bisect whenever Newton leaves the bracket or its step does not halve (kinks, flat parts): the
-        # Numerical Recipes rtsafe rule, relaxed on three steps out of four.
-        good = (slope > 0) & (newton > a) & (newton < b) & ((np.abs(newton - xa) <= 0.5 * width[active])
+        a = np.where(neg, ta, a_t[active])
+        b = np.where(pos, ta, b_t[active])
+        f_a = np.where(neg, f, fa[active])
+        f_b = np.where(pos, f, fb[active])
+        a_t[active], b_t[active], fa[active], fb[active] = a, b, f_a, f_b
+        span = b - a
+        newton = ta - f / np.where(slope > 0, slope, np.inf)
+        # Newton when it stays inside and (three steps out of four) regardless of progress, else when its
+        # step at least halves (the Numerical Recipes rtsafe rule).
+        good = (slope > 0) & (newton > a) & (newton < b) & ((np.abs(newton - ta) <= 0.5 * width[active])
                                                             | (it % 4 != 3))
+        secant = a - f_a * span / np.where(f_b > f_a, f_b - f_a, 1.0)
+        use_secant = ~good & (secant > a + 1e-3 * span) & (secant < b - 1e-3 * span) & (it % 3 != 2)
         mag_a, mag_b = np.abs(a), np.abs(b)
         same = (a * b >= 0) & (np.maximum(mag_a, mag_b) > 8 * np.minimum(mag_a, mag_b))
         far = np.maximum(mag_a, mag_b)
         near = np.maximum(np.minimum(mag_a, mag_b), 1e-12 * far)
         geometric = np.sign(a + b) * np.sqrt(near * far)
         bisect = np.where(same, geometric, 0.5 * (a + b))
-        x[active] = np.where(good, newton, bisect)
-        width[active] = np.abs(x[active] - xa)
-        done = (np.abs(f) <= tol[active]) | ((b - a) <= 4e-16 * (np.abs(a) + np.abs(b)) + 1e-300)
-        x[active] = np.where(np.abs(f) <= tol[active], xa, x[active])
+        t_next = np.where(good, newton, np.where(use_secant, secant, bisect))
+        width[active] = np.abs(t_next - ta)
+        converged = np.abs(f) <= tol[active]
+        t[active] = np.where(converged, ta, t_next)
+        x[active] = np.where(converged, xa, np.clip(to_x(t_next), x_lo[active], x_hi[active]))
+        if points:
+            out[active[converged]] = pts[converged]
+            seen[active] = converged
+        x_a, x_b = to_x(a), to_x(b)
+        done = converged | (x_b - x_a <= 4e-16 * (np.abs(x_a) + np.abs(x_b)) + floor[active])
         active = active[~done]
-    return x
+    return (x, out, seen) if points else x
 
 
 def _solve_free_patterns(frames: FrameArrays, setup: _SigmoidSetup, rows: np.ndarray, codes: np.ndarray,
-                         upper_bound: np.ndarray, initial_cells: int = 8, gap_tol: float = 1e-11,
+                         upper_bound: np.ndarray, scale: np.ndarray, initial_cells: int = 4, gap_tol: float = 1e-11,
                          max_levels: int = 60) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Patterns with one concave-free muscle j, by branch and bound on its activation t.
 
     A cell [ta, tb] is dropped when the residual bounds (nondecreasing + nonincreasing parts) exclude a
     KKT point, or when its lower bound exceeds the best cost. The lower bound is the Lagrangian dual of the
-    cell with g_j replaced by its chord (g_j is concave there), evaluated at the midpoint's multiplier;
-    it is tight to second order, so cells converge (bound within gap_tol of the best) in a few levels.
+    cell with g_j replaced by its chord (g_j is concave there), at the multiplier of the cell's evaluation
+    point (valid for any multiplier; tight to second order near the KKT point). The evaluation point is the
+    secant root of H(t) = |c_j| t + s Q(t) when H changes sign over the cell (else the midpoint); cells
+    that are not settled are cut into [ta, tl], [tl, tr], [tr, tb] around it (tr - tl = width / 64), whose
+    union is the cell, so the partition, and hence the certificate, stays complete whatever the cuts.
+    The root is then usually in the small middle cell, settled at once (bound within gap_tol of the best).
     """
-    d = _row_view(frames, setup, rows)
+    d = _row_view(frames, setup, rows, codes, scale)
     shape = setup.shape
     n_rows, m = codes.shape
     j = np.argmax(codes == _FREE, axis=1)
     r = np.arange(n_rows)
     c_j, u_j, v_j = d["c"][r, j], d["u"][r, j], d["v"][r, j]
     sgn = np.sign(c_j)
-    eps = 1e-13 * frames.moment_scale()[rows]
+    eps = 1e-13 * d["scale"]
     frame_of = rows
     best = upper_bound.copy()
     best_cost = np.full(n_rows, np.inf)
@@ -598,7 +748,7 @@ def _solve_free_patterns(frames: FrameArrays, setup: _SigmoidSetup, rows: np.nda
     def evaluate(t: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Signed residual part s*Q(t) (nonincreasing in t), the multiplier and the activations at t."""
         lam = u_j[idx] * shape.d1(u_j[idx] * t + v_j[idx]) / c_j[idx]
-        a = _pattern_activation(setup, d, codes, lam, idx)
+        a = _pattern_activation(setup, d, lam, idx)
         a[np.arange(idx.size), j[idx]] = t
         q = np.einsum("ij,ij->i", d["c"][idx], a) - c_j[idx] * t - d["rhs"][idx]
         return sgn[idx] * q, lam, a
@@ -610,30 +760,46 @@ def _solve_free_patterns(frames: FrameArrays, setup: _SigmoidSetup, rows: np.nda
     cell = np.repeat(r, initial_cells)
     ta, tb = grid[:, :-1].ravel(), grid[:, 1:].ravel()
     qa, qb = sq[:, :-1].ravel(), sq[:, 1:].ravel()
+    u_rhs = d["rhs"]
     for _level in range(max_levels):
         cj = np.abs(c_j[cell])
         possible = (cj * ta + qb <= eps[cell]) & (cj * tb + qa >= -eps[cell])
         cell, ta, tb, qa, qb = (x[possible] for x in (cell, ta, tb, qa, qb))
         if cell.size == 0:
             break
-        tm = 0.5 * (ta + tb)
+        cj = cj[possible]
+        # Evaluation point: where the secant of H(t) = |c_j| t + s Q(t) (zero exactly at the pattern's
+        # KKT points) crosses zero when H changes sign over the cell, else the midpoint. Kept off the ends.
+        width = tb - ta
+        ha, hb = cj * ta + qa, cj * tb + qb
+        bracket = (ha * hb <= 0) & (ha != hb)
+        frac = np.where(bracket, ha / np.where(bracket, ha - hb, 1.0), 0.5)
+        tm = ta + np.clip(frac, 1.0 / 64, 63.0 / 64) * width
         qm, lam, a = evaluate(tm, cell)
         jj = j[cell]
         k = np.arange(cell.size)
         terms = _lagrangian_terms(shape, a, lam, d, cell)
         terms[k, jj] = 0.0
-        g_ends = shape.value(u_j[cell, None] * np.stack([ta, tb], axis=1) + v_j[cell, None])
-        j_part = np.min(g_ends - (lam * c_j[cell])[:, None] * np.stack([ta, tb], axis=1), axis=1)
-        lb = terms.sum(axis=1) + j_part + lam * d["rhs"][cell]
-        cand, ok = polish_constraint(a, frames.take(frame_of[cell]), jj)
-        cost = np.where(ok, shape.value(d["u"][cell] * cand + d["v"][cell]).sum(axis=1), np.inf)
-        better = cost < best_cost[cell]
-        order = np.lexsort((cost, cell))
-        first = order[np.r_[True, cell[order][1:] != cell[order][:-1]]]
-        upd = first[better[first]]
-        best_cost[cell[upd]] = cost[upd]
-        best_a[cell[upd]] = cand[upd]
-        np.minimum.at(best, frame_of[cell], cost)
+        base = terms.sum(axis=1) + lam * u_rhs[cell]
+        lam_c = lam * c_j[cell]
+        g_a = shape.value(u_j[cell] * ta + v_j[cell]) - lam_c * ta
+        g_b = shape.value(u_j[cell] * tb + v_j[cell]) - lam_c * tb
+        lb = base + np.minimum(g_a, g_b)
+        # Candidates only from cells that may hold a point within the tie tolerance of the best (the
+        # others' points all cost more, and the best only decreases).
+        pre = best[frame_of[cell]]
+        hope = np.nonzero(lb <= pre + TIE_TOLERANCE * (1 + np.abs(pre)))[0]
+        if hope.size:
+            ch = cell[hope]
+            cand, ok = _polish(a[hope], d["c"][ch], u_rhs[ch], d["lo"][ch], d["hi"][ch], d["scale"][ch], jj[hope])
+            cost = np.where(ok, shape.value(d["u"][ch] * cand + d["v"][ch]).sum(axis=1), np.inf)
+            better = cost < best_cost[ch]
+            order = np.lexsort((cost, ch))
+            first = order[np.r_[True, ch[order][1:] != ch[order][:-1]]]
+            upd = first[better[first]]
+            best_cost[ch[upd]] = cost[upd]
+            best_a[ch[upd]] = cand[upd]
+            np.minimum.at(best, frame_of[ch], cost)
         bound = best[frame_of[cell]]
         tie = TIE_TOLERANCE * (1 + np.abs(bound))
         useless = lb > bound + tie
@@ -642,8 +808,29 @@ def _solve_free_patterns(frames: FrameArrays, setup: _SigmoidSetup, rows: np.nda
         retire = converged | (last & ~useless)
         np.minimum.at(row_lb, cell[retire], lb[retire])
         split = ~useless & ~retire
-        cell, ta, tb, qa, qb, tm, qm = (x[split] for x in (cell, ta, tb, qa, qb, tm, qm))
-        cell = np.concatenate([cell, cell])
-        ta, tb = np.concatenate([ta, tm]), np.concatenate([tm, tb])
-        qa, qb = np.concatenate([qa, qm]), np.concatenate([qm, qb])
+        # Cells without a sign change of H are bisected at tm; cells with one are cut into three around
+        # the secant point, [ta, tl], [tl, tr], [tr, tb] with tr - tl = width / 64: the root is usually in
+        # the small middle cell, whose bound (same multiplier, chord over [tl, tr]) is settled at once.
+        bis = split & ~bracket
+        sec = np.nonzero(split & bracket)[0]
+        new = [(cell[bis], ta[bis], tm[bis], qa[bis], qm[bis]), (cell[bis], tm[bis], tb[bis], qm[bis], qb[bis])]
+        if sec.size:
+            sc = cell[sec]
+            half = width[sec] / 128
+            tl, tr = tm[sec] - half, tm[sec] + half
+            q2, _, _ = evaluate(np.concatenate([tl, tr]), np.concatenate([sc, sc]))
+            ql, qr = q2[:sec.size], q2[sec.size:]
+            new += [(sc, ta[sec], tl, qa[sec], ql), (sc, tr, tb[sec], qr, qb[sec])]
+            lam_s = lam_c[sec]
+            lb_mid = base[sec] + np.minimum(shape.value(u_j[sc] * tl + v_j[sc]) - lam_s * tl,
+                                            shape.value(u_j[sc] * tr + v_j[sc]) - lam_s * tr)
+            cj_s = cj[sec]
+            root = (cj_s * tl + qr <= eps[sc]) & (cj_s * tr + ql >= -eps[sc])
+            bound_s = bound[sec]
+            keep = root & (lb_mid <= bound_s + tie[sec])
+            done = keep & (lb_mid >= bound_s - gap_tol)
+            np.minimum.at(row_lb, sc[done], lb_mid[done])
+            mid = keep & ~done
+            new.append((sc[mid], tl[mid], tr[mid], ql[mid], qr[mid]))
+        cell, ta, tb, qa, qb = (np.concatenate(parts) for parts in zip(*new, strict=True))
     return best_a, best_cost, row_lb, rows

@@ -46,6 +46,7 @@ properties:
       properties:
         description: {type: string, default: ""}
         synthetic: {type: boolean, default: false}
+        electrode_sites: {type: string, default: "", description: "electrode placement as reported in the methods (e.g. SENIAM sites, inter-electrode distance)"}
         raw_dir: {type: string, description: folder of the raw exports (read-only)}
         participants: {type: string, description: "participants sheet (CSV: participant, age_years, sex, height_m, mass_kg, dominant_arm)"}
         trials: {type: string, description: "trials sheet (CSV: participant, trial, kind, muscle, unit, file)"}
