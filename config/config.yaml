@@ -14,7 +14,7 @@ cohorts:
     participants: data/raw/demo/participants.csv
     trials: data/raw/demo/trials.csv
     sampling_rate_hz: 256          # expected rate; files at another rate are refused
-    gain: 12                       # ExG gain, used to convert UNCAL counts to mV
+    gain: 12                       # ExG gain of the units; used only for UNCAL exports (the demo's are CAL)
     channel_map:                   # muscle -> unit and channel stem (device prefix is matched away)
       biceps: {unit: A, channel: EMG_CH1_24BIT}
       brachioradialis: {unit: A, channel: EMG_CH2_24BIT}

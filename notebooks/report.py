@@ -39,7 +39,7 @@ from IPython.display import HTML, Image, display
 from elbowsim import plotting
 from elbowsim.criteria import criterion_from_config
 from elbowsim.notebook_runner import file_checksums, software_versions
-from elbowsim.report_content import methods_html, provenance_html
+from elbowsim.report_content import ground_truth_recovery, methods_html, provenance_html
 
 plotting.apply_style()
 pd.set_option("display.precision", 4)
@@ -211,15 +211,28 @@ limits = [f"The EMG was sampled at {fs:g} Hz, below the ISEK/SENIAM recommendati
           f"{100 * emg['bandpass']['high_hz'] / (fs / 2):.0f} % of Nyquist and EMG power above it is aliased.",
           "The model is planar and quasi-static with a rigid tendon; brachialis is not in the default muscle set, "
           "so the flexor load is shared between biceps and brachioradialis only.",
+          "Near full extension the model's biceps is stretched beyond its optimal length and its passive force "
+          "(with the default geometry and parameters) exceeds the gravity moment, so the model predicts triceps "
+          "activity where the external moment is zero; this drives the triceps rows of the comparison.",
+          "Near full flexion brachioradialis has almost no active capacity (short fibres), so its predicted "
+          "activation there is nearly undetermined (shaded in Figs. 4 and 5).",
           "Brachioradialis EMG is prone to crosstalk from the wrist extensors."]
 if cohort.get("synthetic"):
-    limits.insert(0, "The data are SYNTHETIC: simulated by the project's own demo simulator with a known ground "
-                     "truth. Agreement with EMG here says how well the pipeline recovers that truth, not how the "
-                     "nervous system shares load.")
+    limits.insert(0, "The data are SYNTHETIC: simulated by the project's own demo simulator. Its true activations "
+                     "are a physiologically shaped pattern (with co-contraction, antagonist bursts and per-participant "
+                     "variation), deliberately NOT the model's prediction, so the agreement between model and EMG "
+                     "here measures neither the pipeline's accuracy nor physiology, and the claims C1-C4 are shown "
+                     "to exercise the machinery, not as findings. How well the EMG chain recovers the true "
+                     "activation is shown in the table below.")
 display(HTML("<ul>" + "".join(f"<li>{x}</li>" for x in limits) + "</ul>"))
+if "ground_truth" in inputs:
+    show_table(ground_truth_recovery(table["ground_truth"], table["cohort_summary"]),
+               "Synthetic cohort only: the EMG chain's cohort-mean envelope (fraction of MVC) against the "
+               "simulator's true activation, per muscle.")
 
 # %% [markdown]
 # ## Provenance
 
 # %%
-display(HTML(provenance_html(software_versions(), file_checksums(raw_files))))
+checksums = [{**row, "file": str(Path(row["file"]).relative_to(root_dir))} for row in file_checksums(raw_files)]
+display(HTML(provenance_html(software_versions(), checksums)))

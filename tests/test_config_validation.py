@@ -72,3 +72,9 @@ def test_cross_section_checks(config):
 def test_missing_cohort_paths_are_named(config, tmp_path):
     with pytest.raises(ConfigError, match=r"cohorts.demo.raw_dir: 'data/raw/demo' does not exist"):
         validate_config(config, base_dir=tmp_path)
+
+
+def test_stage_settings_checks_run_before_any_job(config):
+    config["emg"]["rms_window_s"] = 0.005  # valid type and range, but fewer than 3 samples at 256 Hz
+    with pytest.raises(ConfigError, match=r"emg.rms_window_s: 0.005 s is fewer than 3 samples at 256 Hz"):
+        validate_config(config)

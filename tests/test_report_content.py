@@ -3,12 +3,13 @@
 import re
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
 import pytest
 import yaml
 
 from elbowsim.emg import rms_window_samples
-from elbowsim.report_content import methods_html, provenance_html
+from elbowsim.report_content import ground_truth_recovery, methods_html, provenance_html
 from elbowsim.workflow_lint import findings
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -57,3 +58,19 @@ def test_lint_findings_are_parsed_per_rule():
             "      This way...\nLints for snakefile x.smk:\n    * Mixed rules and functions in same snakefile.:\n")
     assert findings(text) == [("rule a (line 5, x.smk)", "Specify a conda environment or container for each rule."),
                               ("snakefile x.smk", "Mixed rules and functions in same snakefile.")]
+
+
+def test_ground_truth_recovery_against_a_hand_computed_curve():
+    t = np.linspace(0, 2, 21)
+    truth_rows = []
+    for participant, gain in (("P1", 1.0), ("P2", 3.0)):
+        for cycle in (1, 2):
+            truth_rows.append(pd.DataFrame({"participant": participant, "cycle": cycle, "time_s": t,
+                                            "muscle": "biceps", "activation": gain * np.sin(np.pi * t / 2) ** 2}))
+    truth = pd.concat(truth_rows)
+    true_mean = 2.0 * np.sin(np.pi * t / 2) ** 2  # mean of gains 1 and 3
+    recovered = pd.DataFrame({"time_s": t, "muscle": "biceps", "mean": true_mean + 0.1, "sd": 0.0})
+    table = ground_truth_recovery(truth, recovered)
+    assert table["rmse"].iloc[0] == pytest.approx(0.1, rel=1e-12)
+    assert table["pearson_r"].iloc[0] == pytest.approx(1.0, abs=1e-12)
+    assert table["true_peak_time_s"].iloc[0] == pytest.approx(1.0)

@@ -112,7 +112,9 @@ def format_report(report: dict[str, Any]) -> str:
         row("samples", f"{report['n_samples']} ({report['duration_s']:.3f} s)")
         row("start time", report["start_time"] or "unknown (the clock counts from power-on)")
     for i, channel in enumerate(report["channels"]):
-        kind = "CAL" if channel["calibrated"] else "UNCAL"
+        converted = not channel["calibrated"] and channel["unit"] != channel.get("source_unit", channel["unit"])
+        kind = "CAL" if channel["calibrated"] else (
+            f"UNCAL ({channel.get('source_unit')} converted to {channel['unit']})" if converted else "UNCAL")
         row("channels" if i == 0 else "", f"{channel['name']:<24} {channel['unit']:<10} {kind}")
     if report["ok"]:
         gaps = report["gaps"]

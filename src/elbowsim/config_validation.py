@@ -17,6 +17,10 @@ import yaml
 SCHEMA_PATH = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
 
 
+INVALID = ("the configuration (config/config.yaml with any --configfile / --config overrides) is invalid; "
+           "fix these keys:\n  - ")
+
+
 class ConfigError(ValueError):
     """config/config.yaml has a value the pipeline cannot use."""
 
@@ -87,13 +91,36 @@ def validate_config(config: Mapping[str, Any], schema_path: Path = SCHEMA_PATH,
     errors = sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))
     problems = [_format(e) for e in errors]
     if problems:
-        raise ConfigError("config/config.yaml is invalid:\n  - " + "\n  - ".join(problems))
+        raise ConfigError(INVALID + "\n  - ".join(problems))
     filled = copy.deepcopy(dict(config))
     _fill_defaults(filled, schema)
     problems = _cross_checks(filled, base_dir)
+    if not problems:
+        problems = _library_checks(filled, base_dir)
     if problems:
-        raise ConfigError("config/config.yaml is invalid:\n  - " + "\n  - ".join(problems))
+        raise ConfigError(INVALID + "\n  - ".join(problems))
     return filled
+
+
+def _library_checks(config: dict[str, Any], base_dir: Path | None) -> list[str]:
+    """The stages' own settings checks (e.g. an RMS window of at least 3 samples at each cohort's rate),
+    run here so a bad value stops the run before any job instead of failing inside every job."""
+    from elbowsim.criteria import criterion_from_config
+    from elbowsim.emg import EmgSettings
+    from elbowsim.model import ModelSettings
+
+    problems: list[str] = []
+    checks = [lambda: ModelSettings.from_config(config["model"], base_dir=base_dir)]
+    checks += [lambda i=i, c=c: criterion_from_config(c, where=f"criteria[{i}]")
+               for i, c in enumerate(config["criteria"])]
+    checks += [lambda name=name, c=c: EmgSettings.from_config(config["emg"], c, cohort_name=name)
+               for name, c in config["cohorts"].items()]
+    for check in checks:
+        try:
+            check()
+        except ValueError as error:
+            problems.append(f"config key {error}" if not str(error).startswith("config key") else str(error))
+    return problems
 
 
 def _cross_checks(config: dict[str, Any], base_dir: Path | None) -> list[str]:

@@ -12,6 +12,7 @@ import html
 from collections.abc import Mapping, Sequence
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from elbowsim.emg import rms_window_samples
@@ -125,3 +126,24 @@ def provenance_html(versions: Mapping[str, str], checksums: Sequence[Mapping[str
     return ("<h4>Software versions</h4><table><tbody>" + vers + "</tbody></table>"
             f"<details><summary>Input files and sha256 checksums ({len(checksums)} files)</summary>"
             "<table><tbody>" + sums + "</tbody></table></details>")
+
+
+def ground_truth_recovery(truth: pd.DataFrame, cohort_summary: pd.DataFrame) -> pd.DataFrame:
+    """For a synthetic cohort: the EMG chain's cohort-mean curve against the simulator's true activation.
+
+    ``truth``: ``participant, cycle, time_s, muscle, activation`` (fraction of MVC); averaged over cycles
+    per participant, then over participants, exactly as the EMG summaries are. Returns per muscle the RMSE
+    and Pearson r between the recovered and the true cohort-mean curves, and each curve's peak time.
+    """
+    per_participant = truth.groupby(["participant", "time_s", "muscle"], sort=True)["activation"].mean()
+    true_mean = per_participant.groupby(["time_s", "muscle"]).mean().unstack("muscle")
+    recovered = cohort_summary.pivot(index="time_s", columns="muscle", values="mean")
+    rows = []
+    for muscle in [m for m in recovered.columns if m in true_mean.columns]:
+        t = recovered.index.to_numpy(dtype=float)
+        x = np.interp(t, true_mean.index.to_numpy(dtype=float), true_mean[muscle].to_numpy(dtype=float))
+        y = recovered[muscle].to_numpy(dtype=float)
+        rows.append({"muscle": muscle, "rmse": float(np.sqrt(np.mean((y - x) ** 2))),
+                     "pearson_r": float(np.corrcoef(x, y)[0, 1]), "true_peak_time_s": float(t[np.argmax(x)]),
+                     "recovered_peak_time_s": float(t[np.argmax(y)])})
+    return pd.DataFrame(rows)

@@ -108,7 +108,14 @@ def report_inputs(wildcards):
         "solver_comparison": f"{r}/comparison/solver_comparison.csv",
         "claims": f"{r}/comparison/claims.csv",
         "claims_by_solver": f"{r}/comparison/claims_by_solver.csv",
-    }
+    } | ground_truth_input(wildcards.cohort)
+
+
+def ground_truth_input(cohort):
+    """A synthetic cohort's true activations, when its simulator stored them (the report shows recovery)."""
+    c = cohort_config(cohort)
+    truth = Path(c["raw_dir"]) / "ground_truth" / "activation.csv"
+    return {"ground_truth": str(truth)} if c.get("synthetic") and truth.exists() else {}
 
 
 def all_targets():
