@@ -33,6 +33,7 @@ import json
 from pathlib import Path
 
 import matplotlib.pyplot as plt
+import numpy as np
 import pandas as pd
 from IPython.display import HTML, Image, display
 
@@ -117,7 +118,9 @@ show(plotting.plot_objective_functions(), "fig3_objective_functions")
 # ### Fig. 4 — predicted activations over the cycle (certified global optima)
 
 # %%
-show(plotting.plot_predicted_activations(activations, method="global", frames=table["frames"]),
+low_capacity = float(comparison.get("min_capacity_fraction", 0.05))
+show(plotting.plot_predicted_activations(activations, method="global", frames=table["frames"],
+                                         low_capacity_fraction=low_capacity),
      "fig4_predicted_activations")
 
 # %% [markdown]
@@ -125,7 +128,7 @@ show(plotting.plot_predicted_activations(activations, method="global", frames=ta
 
 # %%
 show(plotting.plot_prediction_vs_emg(activations, table["cohort_summary"], method=compared_method,
-                                     frames=table["frames"]),
+                                     frames=table["frames"], low_capacity_fraction=low_capacity),
      "fig5_prediction_vs_emg")
 
 # %% [markdown]
@@ -135,11 +138,15 @@ show(plotting.plot_prediction_vs_emg(activations, table["cohort_summary"], metho
 metrics = table["metrics"]
 cohort_metrics = metrics[metrics["level"] == "cohort"]
 columns = [c for c in ("muscle", "criterion", "rmse", "pearson_r", "r_ci_low", "r_ci_high", "p_value",
-                       "rmse_delayed", "pearson_r_delayed", "lag_s", "sg_combined") if c in cohort_metrics]
+                       "rmse_delayed", "pearson_r_delayed", "lag_s", "lag_at_bound", "sg_combined", "note")
+           if c in cohort_metrics]
 show_table(cohort_metrics[columns].sort_values(["muscle", "criterion"]),
            "RMSE (fraction of MVC) and Pearson r with 95 % CI between predicted activation and cohort-mean EMG; "
            f"delayed columns after shifting the EMG by {1000 * cohort.get('emg_delay_s', 0):g} ms; lag_s maximises "
-           "the cross-correlation. p-values treat frames as independent and are optimistic.")
+           f"the cross-correlation within ±{comparison.get('lag_search_s', 0.15):g} s (lag_at_bound: no maximum "
+           "inside the search, the lag is at least this large). Frames where a muscle's active capacity is below "
+           f"{100 * low_capacity:g} % of F0 are left out (its activation is nearly undetermined there). p-values "
+           "treat frames as independent and are optimistic.")
 per_participant = (metrics[metrics["level"] == "participant"].groupby(["muscle", "criterion"])[["rmse", "pearson_r"]]
                    .agg(["mean", "std"]).round(4))
 per_participant.columns = [f"{a}_{b}" for a, b in per_participant.columns]
@@ -195,8 +202,10 @@ if len(exclusions):
 else:
     display(HTML("<p>No participant was excluded.</p>"))
 qc = table["qc"]
-flag_columns = [c for c in qc.columns if qc[c].dtype == bool]
-flagged = qc[qc[flag_columns].any(axis=1)] if flag_columns else qc.iloc[0:0]
+# Flag columns are the boolean ones (object dtype once excluded participants' rows are added).
+flag_columns = [c for c in qc.columns
+                if qc[c].notna().any() and qc[c].dropna().map(lambda x: isinstance(x, (bool, np.bool_))).all()]
+flagged = qc[qc[flag_columns].fillna(False).astype(bool).any(axis=1)] if flag_columns else qc.iloc[0:0]
 show_table(flagged if len(flagged) else qc.head(0), f"Quality-control flags raised ({len(flagged)} of {len(qc)} "
            "participant x trial x muscle rows); nothing was excluded silently.")
 show_table(table["mvc"], "MVC references: envelope value, method and the trial that gave it.")

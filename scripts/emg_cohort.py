@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from elbowsim.cohort import concat_usable, exclusions_table, read_status
+from elbowsim.cohort import concat_usable, exclusions_table, qc_summary, read_status
 from elbowsim.emg_tables import cohort_summary
 from elbowsim.runlog import log_to
 from elbowsim.sheets import read_participants
@@ -19,9 +19,9 @@ for name in ("cycles", "summary", "mvc"):
     if name == "summary":
         summaries = [t for t, s in zip(tables, statuses, strict=True) if s["usable"]]
         write_table(cohort_summary(summaries), snakemake.output.cohort_summary)
-qc = [read_table(p) for p in snakemake.input.qc]
-write_table(concat_usable(qc, [{"usable": True}] * len(qc)), snakemake.output.qc)
 exclusions = exclusions_table(statuses, read_participants(Path(snakemake.input.participants)), processed)
 write_table(exclusions, snakemake.output.exclusions)
+qc = [read_table(p) for p in snakemake.input.qc]
+write_table(qc_summary(concat_usable(qc, [{"usable": True}] * len(qc)), exclusions), snakemake.output.qc)
 log.info("%d participants, %d usable; excluded: %s", len(statuses), sum(bool(s["usable"]) for s in statuses),
          exclusions.to_dict("records"))

@@ -12,6 +12,7 @@ from elbowsim.cohort import (
     concat_usable,
     exclusions_table,
     process_participant_outcome,
+    qc_summary,
     read_status,
     write_status,
 )
@@ -32,6 +33,15 @@ def test_exclusions_list_unusable_and_unlisted_participants():
         {"participant": "B", "reason": "no MVC trial for triceps"},
         {"participant": "C", "reason": "no trials listed in the trials sheet"},
     ]
+
+
+def test_qc_summary_lists_each_exclusion_with_its_reason():
+    qc = pd.DataFrame({"participant": ["A", "C"], "muscle": ["biceps", "biceps"], "problems": ["", "clipping"]})
+    exclusions = pd.DataFrame({"participant": ["B"], "reason": ["no MVC trial for triceps"]})
+    table = qc_summary(qc, exclusions)
+    assert table["participant"].tolist() == ["A", "B", "C"]
+    assert table["excluded"].tolist() == [False, True, False]
+    assert table.loc[1, "problems"] == "EXCLUDED from the cohort results: no MVC trial for triceps"
 
 
 def test_concat_usable_drops_unusable_and_refuses_an_empty_cohort():

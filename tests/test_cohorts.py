@@ -63,6 +63,8 @@ def test_hostile_cohort_names_each_problem_and_processes_everyone_else(tmp_path)
     summary = pd.read_csv(r / "emg/summary.csv")
     assert sorted(summary["participant"].unique()) == ["H01", "H02", "H03", "H04"]
     qc = pd.read_csv(r / "emg/qc.csv")
+    excluded = qc[qc["excluded"]]
+    assert excluded["participant"].tolist() == ["H05"] and "triceps" in excluded["problems"].iloc[0]
     problems = " ".join(qc["problems"].fillna("").astype(str)).lower()
     for word in ("truncated", "disconnected", "clipping"):
         assert word in problems

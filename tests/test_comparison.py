@@ -93,6 +93,12 @@ def test_lag_search_is_limited_to_the_window():
     o = 0.2 * bump(T + 0.3)
     out = cmp.compare_curves(p, o, T, delay_s=0.0, lag_search_s=0.1, onset_threshold=0.5)
     assert out["lag_s"] == pytest.approx(0.1, abs=1e-12)  # best allowed, not the true 0.3
+    assert out["lag_at_bound"]                             # no interior maximum: "at least 0.1 s"
+    back = cmp.compare_curves(o, p, T, delay_s=0.0, lag_search_s=0.1, onset_threshold=0.5)
+    assert back["lag_s"] == pytest.approx(-0.1, abs=1e-12) and back["lag_at_bound"]
+    inside = cmp.compare_curves(p, 0.2 * bump(T + 0.05), T, delay_s=0.0, lag_search_s=0.1, onset_threshold=0.5)
+    assert inside["lag_s"] == pytest.approx(0.05, abs=1e-12) and not inside["lag_at_bound"]
+    assert inside["note"] == ""
 
 
 def test_sprague_geers_matches_closed_form_for_scaled_and_phase_shifted_sine():
@@ -149,6 +155,20 @@ def test_silent_prediction_gives_undefined_correlation_not_a_number():
                 "onset_predicted_s", "onset_difference_s"):
         assert np.isnan(out[key]), key
     assert out["sg_magnitude"] == -1.0
+    assert not out["lag_at_bound"]
+    assert out["note"] == "prediction constant: r, CI, lag, Sprague-Geers, onset/offset undefined"
+
+
+def test_metrics_table_has_lag_at_bound_and_a_note_on_undefined_rows():
+    acts = activation_table(claims_curves())  # brachioradialis at k = 1 is constant 0
+    _, cohort = emg_tables(EMG_MEANS, n_participants=3)
+    table = cmp.comparison_metrics(acts, None, cohort, **SETTINGS)
+    assert table["lag_at_bound"].dtype == bool
+    assert (table["lag_at_bound"] == (table["lag_s"].abs() >= SETTINGS["lag_search_s"] - 1e-9)).all()
+    silent = table[(table["muscle"] == "brachioradialis") & (table["criterion"] == HILL[0])].iloc[0]
+    assert np.isnan(silent["pearson_r"]) and silent["note"].startswith("prediction constant")
+    assert (table.loc[table["pearson_r"].notna() & table["sg_combined"].notna()
+                      & table["onset_difference_s"].notna(), "note"] == "").all()
 
 
 def test_nan_frames_are_left_out_of_every_metric():
@@ -658,30 +678,62 @@ def near_zero_capacity_table() -> tuple[pd.DataFrame, pd.DataFrame]:
     return acts, cohort
 
 
-def test_c1_is_not_decided_by_a_few_near_zero_capacity_frames():
+def test_rows_below_the_capacity_threshold_are_left_out_of_metrics_and_claims():
+    # Fails on the old rule (only zero_capacity rows left out): the two 1 %-capacity frames, where J2
+    # drives brachioradialis to activation 1, decided the RMSE, the C1 activation RMS and the max |da|.
     acts, cohort = near_zero_capacity_table()
-    metrics = cmp.comparison_metrics(acts, None, cohort, **SETTINGS)
-    claims = cmp.paper_claims(acts, cohort, metrics).set_index("claim")
-    # The old measure (max |a_J1 - a_J2,k|) is ~0.95 here and would call the criteria different.
-    assert claims.loc["C1", "holds"]
-    value = claims.loc["C1", "value"]
-    assert "max |da| 0.95" in value and "brachioradialis" in value and "at t = 0.9" in value
-    assert "active capacity 1.0 % of F0" in value
-    table = cmp.j1_j2_differences(acts).set_index(["k", "muscle"])
-    row = table.loc[(4, "brachioradialis")]
-    a_j1 = claims_curves()[cmp.J1]["brachioradialis"]
-    a_k4 = claims_curves()[HILL[3]]["brachioradialis"].copy()
-    f_j1, f_k4 = a_j1.copy(), a_k4.copy()
     near = np.isin(np.round(T, 2), [0.9, 0.91])
-    a_k4[near] = 1.0
-    f_j1[near] *= 0.01
-    f_k4[near] = 0.01
-    assert row["rms_activation"] == pytest.approx(np.sqrt(np.mean((a_k4 - a_j1) ** 2)), rel=1e-9)
-    assert row["rms_normalised_force"] == pytest.approx(np.sqrt(np.mean((f_k4 - f_j1) ** 2)), rel=1e-9)
-    assert row["max_activation_capacity"] == pytest.approx(0.01)
-    # The activation measure is available, and the threshold is configurable.
-    by_activation = cmp.paper_claims(acts, cohort, metrics, c1_quantity="activation").set_index("claim")
-    assert by_activation.loc["C1", "value"].startswith("worst RMS activation")
+    assert cmp.MIN_CAPACITY_FRACTION == 0.05
+    metrics = cmp.comparison_metrics(acts, None, cohort, **SETTINGS)
+    row = metrics[(metrics["muscle"] == "brachioradialis") & (metrics["criterion"] == HILL[3])].iloc[0]
+    emg = cohort[cohort["muscle"] == "brachioradialis"].sort_values("time_s")["mean"].to_numpy()
+    a_k4 = claims_curves()[HILL[3]]["brachioradialis"]
+    assert row["n_samples"] == T.size - 2
+    assert row["rmse"] == pytest.approx(np.sqrt(np.mean((a_k4[~near] - emg[~near]) ** 2)), rel=1e-9)
+    old = cmp.comparison_metrics(acts, None, cohort, min_capacity_fraction=0.0, **SETTINGS)
+    old_row = old[(old["muscle"] == "brachioradialis") & (old["criterion"] == HILL[3])].iloc[0]
+    assert old_row["n_samples"] == T.size and old_row["rmse"] > 2 * row["rmse"]
+
+    table = cmp.j1_j2_differences(acts).set_index(["k", "muscle"])
+    r4 = table.loc[(4, "brachioradialis")]
+    a_j1 = claims_curves()[cmp.J1]["brachioradialis"]
+    assert r4["n_frames"] == T.size - 2
+    assert r4["rms_activation"] == pytest.approx(np.sqrt(np.mean((a_k4[~near] - a_j1[~near]) ** 2)), rel=1e-9)
+    assert r4["max_activation"] < 0.05
+
+    claims = cmp.paper_claims(acts, cohort, metrics).set_index("claim")
+    assert claims.loc["C1", "holds"]
+    assert "max |da| 0.95" not in claims.loc["C1", "value"] and "5 % of F0" in claims.loc["C1", "quantity"]
+    # The old rule: the same frames kept, C1 fails on activation (RMS ~0.095 > 0.05).
+    old_claims = cmp.paper_claims(acts, cohort, old, min_capacity_fraction=0.0).set_index("claim")
+    assert not old_claims.loc["C1", "holds"]
+    value = old_claims.loc["C1", "value"]
+    assert "max |da| 0.95" in value and "at t = 0.9" in value and "active capacity 1.0 % of F0" in value
+    # The threshold is one keyword, also for claims_by_solver, and the frames table gives the same rows.
+    frames = acts[acts["criterion"] == cmp.J1][["time_s", "muscle"]].copy()
+    frames["max_isometric_force_N"] = 1000.0
+    frames["active_capacity_N"] = np.where(near[np.searchsorted(T, frames["time_s"].to_numpy())]
+                                           & (frames["muscle"] == "brachioradialis").to_numpy(), 10.0, 1000.0)
+    by_frames = cmp.comparison_metrics(acts, None, cohort, frames=frames, **SETTINGS)
+    assert by_frames["rmse"].to_numpy() == pytest.approx(metrics["rmse"].to_numpy(), rel=1e-12)
+    with pytest.raises(ValueError, match="min_capacity_fraction"):
+        cmp.paper_claims(acts, cohort, metrics, min_capacity_fraction=1.5)
+
+
+def test_c1_needs_both_force_and_activation_differences_to_be_little():
+    acts, cohort = near_zero_capacity_table()
+    metrics = cmp.comparison_metrics(acts, None, cohort, min_capacity_fraction=0.0, **SETTINGS)
+    # Kept low-capacity frames: F/F0 differs little (RMS < 0.05), the activation does not.
+    c1 = cmp.paper_claims(acts, cohort, metrics, min_capacity_fraction=0.0).set_index("claim").loc["C1"]
+    table = cmp.j1_j2_differences(acts, min_capacity_fraction=0.0)
+    assert table["rms_normalised_force"].max() <= 0.05 < table["rms_activation"].max()
+    assert not c1["holds"]
+    assert c1["value"].startswith("worst RMS F/F0") and c1["value"].endswith("holds on force, not on activation")
+    by_activation = cmp.paper_claims(acts, cohort, metrics, min_capacity_fraction=0.0,
+                                     c1_quantity="activation").set_index("claim").loc["C1"]
+    assert by_activation["value"].startswith("worst RMS activation") and not by_activation["holds"]
+    both = cmp.paper_claims(acts, cohort, metrics).set_index("claim").loc["C1"]
+    assert both["holds"] and both["value"].endswith("holds on force and on activation")
     strict = cmp.paper_claims(acts, cohort, metrics, little_threshold=1e-4).set_index("claim")
     assert not strict.loc["C1", "holds"]
     with pytest.raises(ValueError, match="c1_quantity"):
@@ -707,9 +759,10 @@ def test_flexor_coactivation_by_hand():
     assert cmp.flexor_coactivation(acts, method="global", criterion=cmp.J1) == pytest.approx((0.1 + 0.1 + 0.0) / 3)
 
 
-def test_c2_uses_flexor_load_sharing_and_reports_falconer_winter():
+def test_c2_uses_flexor_load_sharing_and_leaves_falconer_winter_out():
     # Triceps identical under every k: the Falconer-Winter index ties across k (as on the real run) while
-    # biceps + brachioradialis share the load most at k = 4. The old C2 (highest FW index) failed here.
+    # biceps + brachioradialis share the load most at k = 4. The old C2 (highest FW index) failed here;
+    # the moment-based index says nothing about the criteria, so C2 no longer reports it.
     curves = claims_curves()
     for c in curves.values():
         c["triceps"] = 0.004 * bump(T)
@@ -721,5 +774,5 @@ def test_c2_uses_flexor_load_sharing_and_reports_falconer_winter():
     assert np.ptp(fw) < 0.05 and int(np.argmax(sharing)) == 3
     c2 = cmp.paper_claims(acts, cohort, metrics).set_index("claim").loc["C2"]
     assert c2["holds"]
-    assert "co-activation biceps+brachioradialis" in c2["value"] and "Falconer-Winter" in c2["value"]
+    assert "co-activation biceps+brachioradialis" in c2["value"] and "Falconer-Winter" not in c2["value"]
     assert f"k4 {sharing[3]:.4f}" in c2["value"]

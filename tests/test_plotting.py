@@ -295,7 +295,7 @@ def test_zero_capacity_rows_are_gaps_and_low_capacity_frames_are_shaded():
         assert x0 == pytest.approx(0.895) and x1 == pytest.approx(1.105)
         assert not data_axes(fig)[0].patches                     # biceps has full capacity
         labels = [t.get_text() for t in fig.legends[0].get_texts()]
-        assert "active capacity < 5 % of F0" in labels
+        assert any(lab.startswith("active capacity < 5 % of F0") and "not in metrics" in lab for lab in labels)
         assert_no_overlapping_text(fig)
 
 
@@ -343,3 +343,15 @@ def test_objective_functions_figure_uses_the_criteria_module():
         assert line.get_ydata()[np.argmin(np.abs(x - 0.4))] == pytest.approx(0.5)
     for k, line in zip((1, 2, 3, 4), printed.get_lines()[1:], strict=True):
         assert line.get_ydata() == pytest.approx(1 / (1 + (x / 2) ** k))
+
+
+def test_plots_share_the_metrics_capacity_threshold_and_fig3_states_a_equals_force():
+    import inspect
+
+    assert pl.LOW_CAPACITY_FRACTION == cmp.MIN_CAPACITY_FRACTION
+    for fn in (pl.plot_predicted_activations, pl.plot_prediction_vs_emg):
+        default = inspect.signature(fn).parameters["low_capacity_fraction"].default
+        assert default == cmp.MIN_CAPACITY_FRACTION
+    fig = pl.plot_objective_functions()
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels[0] == "J1: $a^2$ (with $a = F/F_0$)"

@@ -82,3 +82,13 @@ def concat_usable(tables: list[pd.DataFrame], statuses: list[dict[str, object]])
     if not kept:
         raise ValueError("no participant of this cohort has usable EMG; see the exclusions and QC tables")
     return pd.concat(kept, ignore_index=True)
+
+
+def qc_summary(qc: pd.DataFrame, exclusions: pd.DataFrame) -> pd.DataFrame:
+    """The cohort's QC table with one row per excluded participant added (``excluded`` True, the reason in
+    ``problems``), so the QC summary lists every exclusion and why."""
+    kept = qc.assign(excluded=False)
+    dropped = pd.DataFrame({"participant": exclusions["participant"], "excluded": True,
+                            "problems": "EXCLUDED from the cohort results: " + exclusions["reason"].astype(str)})
+    table = pd.concat([kept, dropped], ignore_index=True) if len(dropped) else kept
+    return table.sort_values("participant", kind="stable", ignore_index=True)

@@ -11,9 +11,10 @@ Conventions used throughout (see the README's section "Comparing predictions wit
   that maximises the Pearson correlation of the overlapping samples within ``+/- lag_search_s``.
 - A row is *solved* when its status is in :data:`SOLVED_STATUSES` (optimal, optimal_inaccurate,
   local_optimum, zero_capacity) and a *frame* is solved when none of its rows has another status. Frames
-  not solved carry no trusted activation: they become NaN, and so do ``zero_capacity`` rows (a muscle
-  without active capacity has an undetermined activation). Every metric uses only samples where both
-  curves are finite (``n_samples`` says how many).
+  not solved carry no trusted activation: they become NaN, and so do *undetermined* rows: ``zero_capacity``
+  rows and rows whose active capacity is below ``min_capacity_fraction`` * F0 (default
+  :data:`MIN_CAPACITY_FRACTION`; capacity from :func:`active_capacity_fraction`). Every metric uses only
+  samples where both curves are finite (``n_samples`` says how many).
 """
 
 from __future__ import annotations
@@ -33,6 +34,10 @@ J1 = "sum_squared_activation"
 # ``zero_capacity`` marks a muscle without active capacity in a solved frame (activation undetermined).
 ZERO_CAPACITY_STATUS = "zero_capacity"
 SOLVED_STATUSES = frozenset({"optimal", "optimal_inaccurate", "local_optimum", ZERO_CAPACITY_STATUS})
+# The one determinacy threshold: a muscle's row is *undetermined* when its active capacity is below this
+# fraction of F0 (there a force-based criterion can drive the activation to 1 for a few newtons). Used by
+# the metrics, the claims (hence the criteria tests' input) and the shading of Figs. 4 and 5.
+MIN_CAPACITY_FRACTION = 0.05
 # SLSQP is worse than the global optimum when its objective exceeds it by more than this, absolute for
 # objectives up to 1 and relative above: gap > OBJECTIVE_TOL * max(1, |objective_global|).
 OBJECTIVE_TOL = 1e-9
@@ -193,9 +198,11 @@ def compare_curves(predicted: np.ndarray, observed: np.ndarray, time_s: np.ndarr
     95 %), ``p_value`` (two-sided, t with n - 2 df), ``delay_s``, ``n_samples_delayed``, ``rmse_delayed``,
     ``pearson_r_delayed`` (EMG shifted later by ``delay_s``), ``lag_s`` and ``r_at_lag`` (shift of the EMG,
     positive = later, maximising r within +/- ``lag_search_s``; ties go to the smallest |lag|),
-    ``sg_magnitude``, ``sg_phase``, ``sg_combined`` (Sprague-Geers, EMG as the measurement),
-    ``onset_*_s``/``offset_*_s`` for predicted and observed and their ``*_difference_s``
-    (predicted - observed; positive = prediction later).
+    ``lag_at_bound`` (True when the best lag is the largest shift searched, +/- ``lag_search_s``: no
+    interior maximum, the lag is *at least* that), ``sg_magnitude``, ``sg_phase``, ``sg_combined``
+    (Sprague-Geers, EMG as the measurement), ``onset_*_s``/``offset_*_s`` for predicted and observed and
+    their ``*_difference_s`` (predicted - observed; positive = prediction later), and ``note``: empty, or
+    why some metrics are NaN (e.g. "prediction constant: r, CI, lag, Sprague-Geers, onset/offset undefined").
     """
     p = np.asarray(predicted, dtype=float)
     o = np.asarray(observed, dtype=float)
@@ -230,7 +237,7 @@ def compare_curves(predicted: np.ndarray, observed: np.ndarray, time_s: np.ndarr
     out["pearson_r_delayed"] = _pearson(p[ok_d], o_delayed[ok_d])
 
     max_shift = int(np.floor(lag_search_s / dt + 1e-9))
-    best_lag, best_r = float("nan"), -np.inf
+    best_lag, best_r, best_shift = float("nan"), -np.inf, 0
     for shift in sorted(range(-max_shift, max_shift + 1), key=lambda s: (abs(s), s)):
         # EMG moved later by `shift` samples: pair p[i] with o[i - shift].
         if shift >= 0:
@@ -240,9 +247,11 @@ def compare_curves(predicted: np.ndarray, observed: np.ndarray, time_s: np.ndarr
         keep = np.isfinite(pp) & np.isfinite(oo)
         r_s = _pearson(pp[keep], oo[keep])
         if np.isfinite(r_s) and r_s > best_r + 1e-12:
-            best_lag, best_r = shift * dt, r_s
+            best_lag, best_r, best_shift = shift * dt, r_s, shift
     out["lag_s"] = best_lag
     out["r_at_lag"] = best_r if np.isfinite(best_lag) else float("nan")
+    # At the edge of the search window r still rises outward: the lag is "at least" this, no maximum found.
+    out["lag_at_bound"] = bool(np.isfinite(best_lag) and max_shift > 0 and abs(best_shift) == max_shift)
 
     if n >= 2:
         out["sg_magnitude"], out["sg_phase"], out["sg_combined"] = _sprague_geers(p[ok], o[ok], t[ok])
@@ -253,7 +262,28 @@ def compare_curves(predicted: np.ndarray, observed: np.ndarray, time_s: np.ndarr
     on_o, off_o = _onset_offset(o, t, onset_threshold)
     out.update(onset_predicted_s=on_p, onset_observed_s=on_o, onset_difference_s=on_p - on_o,
                offset_predicted_s=off_p, offset_observed_s=off_o, offset_difference_s=off_p - off_o)
+    out["note"] = _undefined_note(out, p[ok], o[ok])
     return out
+
+
+_UNDEFINED_GROUPS = (("r", ("pearson_r",)), ("CI", ("r_ci_low",)), ("lag", ("lag_s",)),
+                     ("Sprague-Geers", ("sg_combined",)), ("onset/offset", ("onset_difference_s",)))
+
+
+def _undefined_note(out: Mapping[str, Any], p: np.ndarray, o: np.ndarray) -> str:
+    """Why some metrics are NaN, e.g. "prediction constant: r, CI, lag, Sprague-Geers undefined"; "" if none."""
+    undefined = [label for label, keys in _UNDEFINED_GROUPS if any(not np.isfinite(out[k]) for k in keys)]
+    if not undefined:
+        return ""
+    reasons = []
+    if len(p) < 4:
+        reasons.append(f"only {len(p)} determined samples")
+    else:
+        if np.ptp(p) < FLAT_RANGE:
+            reasons.append("prediction constant")
+        if np.ptp(o) < FLAT_RANGE:
+            reasons.append("EMG constant")
+    return f"{' and '.join(reasons) or 'undefined'}: {', '.join(undefined)} undefined"
 
 
 # --------------------------------------------------------------------------------- tables of metrics
@@ -285,10 +315,63 @@ def solved_frames(table: pd.DataFrame) -> pd.Series:
     return solved_rows(table["status"]).groupby(table["time_s"]).all().sort_index()
 
 
-def determined_rows(table: pd.DataFrame) -> pd.Series:
-    """Rows whose value is trusted: the frame is solved and the muscle is not ``zero_capacity``."""
+def _capacity_fraction_value(value: Any) -> float:
+    value = _number(value, "min_capacity_fraction")
+    if not 0 <= value < 1:
+        raise ValueError(f"min_capacity_fraction: must be in [0, 1), got {value:g}")
+    return value
+
+
+def active_capacity_fraction(activations: pd.DataFrame, *, method: str = "global",
+                             frames: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Active capacity / F0 per frame (index ``time_s``) and muscle (columns).
+
+    From the model ``frames`` table (``active_capacity_N``, ``max_isometric_force_N``) when given. Otherwise
+    recovered from the activations: in one frame the passive force is the same under every criterion, so
+    capacity / F0 = (difference in ``normalised_force``) / (difference in activation) between the
+    criteria with the lowest and highest activation; NaN where every criterion gives the same activation
+    (or the table has no ``normalised_force``), 0 on ``zero_capacity`` rows.
+    """
+    if frames is not None:
+        _require_columns(frames, ("time_s", "muscle", "active_capacity_N", "max_isometric_force_N"), "model frames")
+        per = frames.groupby(["time_s", "muscle"], sort=True)[["active_capacity_N", "max_isometric_force_N"]].first()
+        return (per["active_capacity_N"] / per["max_isometric_force_N"]).unstack("muscle").astype(float)
+    sel = activations[activations["method"] == method]
+    zero = (sel["status"].astype(str) == ZERO_CAPACITY_STATUS).groupby([sel["time_s"], sel["muscle"]]).any()
+    if "normalised_force" not in sel.columns:
+        out = pd.Series(np.nan, index=zero.index)
+    else:
+        ok = sel[solved_rows(sel["status"]) & np.isfinite(sel["activation"]) & np.isfinite(sel["normalised_force"])]
+        g = ok.groupby(["time_s", "muscle"], sort=True)
+        lo = ok.loc[g["activation"].idxmin()].set_index(["time_s", "muscle"])
+        hi = ok.loc[g["activation"].idxmax()].set_index(["time_s", "muscle"])
+        da = hi["activation"] - lo["activation"]
+        out = ((hi["normalised_force"] - lo["normalised_force"]) / da).where(da > 1e-6).reindex(zero.index)
+    return out.where(~zero, 0.0).unstack("muscle").astype(float).sort_index()
+
+
+def low_capacity_table(activations: pd.DataFrame, *, method: str = "global",
+                       min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
+                       frames: pd.DataFrame | None = None) -> pd.DataFrame:
+    """time_s x muscle, True where the active capacity is known and < ``min_capacity_fraction`` * F0."""
+    fraction = _capacity_fraction_value(min_capacity_fraction)
+    capacity = active_capacity_fraction(activations, method=method, frames=frames)
+    return capacity.lt(fraction) & capacity.notna()
+
+
+def determined_rows(table: pd.DataFrame, *, low_capacity: pd.DataFrame | None = None) -> pd.Series:
+    """Rows whose value is trusted: the frame is solved, the muscle is not ``zero_capacity`` and (given
+    ``low_capacity``, see :func:`low_capacity_table`) its active capacity is not below the threshold."""
     frame_ok = solved_rows(table["status"]).groupby(table["time_s"]).transform("all")
-    return frame_ok & (table["status"].astype(str) != ZERO_CAPACITY_STATUS)
+    ok = frame_ok & (table["status"].astype(str) != ZERO_CAPACITY_STATUS)
+    if low_capacity is not None and not low_capacity.empty:
+        low = low_capacity.stack()
+        low = low[low]
+        keys = pd.MultiIndex.from_arrays([table["time_s"].astype(float), table["muscle"]])
+        low.index = pd.MultiIndex.from_arrays([low.index.get_level_values(0).astype(float),
+                                               low.index.get_level_values(1)])
+        ok = ok & ~pd.Series(keys.isin(low.index), index=table.index)
+    return ok
 
 
 def _selection(activations: pd.DataFrame, method: str, criterion: str) -> pd.DataFrame:
@@ -303,20 +386,27 @@ def _selection(activations: pd.DataFrame, method: str, criterion: str) -> pd.Dat
 
 
 def predicted_table(activations: pd.DataFrame, *, method: str, criterion: str,
-                    value: str = "activation") -> pd.DataFrame:
+                    value: str = "activation", min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
+                    frames: pd.DataFrame | None = None) -> pd.DataFrame:
     """Wide table time_s x muscle of one column (``activation``, ``normalised_force``, ``force_N``...)
-    of one criterion; unsolved frames and ``zero_capacity`` rows are NaN (see :func:`determined_rows`)."""
+    of one criterion; unsolved frames and undetermined rows (``zero_capacity`` or active capacity below
+    ``min_capacity_fraction`` * F0, capacity from ``frames`` or recovered from ``activations``) are NaN."""
     sel = _selection(activations, method, criterion)
     if value not in sel.columns:
         raise ValueError(f"activations table lacks column {value!r}; it has {list(sel.columns)}")
-    values = sel[value].astype(float).where(determined_rows(sel))
+    low = (low_capacity_table(activations, method=method, min_capacity_fraction=min_capacity_fraction,
+                              frames=frames) if min_capacity_fraction else None)
+    values = sel[value].astype(float).where(determined_rows(sel, low_capacity=low))
     return sel.assign(**{value: values}).pivot(index="time_s", columns="muscle", values=value).sort_index()
 
 
-def predicted_activation_table(activations: pd.DataFrame, *, method: str, criterion: str) -> pd.DataFrame:
-    """Wide table time_s x muscle of one criterion's activations; unsolved frames and zero-capacity rows
-    are NaN."""
-    return predicted_table(activations, method=method, criterion=criterion, value="activation")
+def predicted_activation_table(activations: pd.DataFrame, *, method: str, criterion: str,
+                               min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
+                               frames: pd.DataFrame | None = None) -> pd.DataFrame:
+    """Wide table time_s x muscle of one criterion's activations; unsolved frames and undetermined rows
+    are NaN (see :func:`predicted_table`)."""
+    return predicted_table(activations, method=method, criterion=criterion, value="activation",
+                           min_capacity_fraction=min_capacity_fraction, frames=frames)
 
 
 def _emg_wide(table: pd.DataFrame, name: str) -> pd.DataFrame:
@@ -336,7 +426,9 @@ def _check_same_times(model_t: np.ndarray, emg_t: np.ndarray, name: str) -> None
 def comparison_metrics(activations: pd.DataFrame, summary: pd.DataFrame | None, cohort_summary: pd.DataFrame,
                        *, method: str = "global", delay_s: float, lag_search_s: float,
                        onset_threshold: float,
-                       participant_activations: Mapping[str, pd.DataFrame] | None = None) -> pd.DataFrame:
+                       participant_activations: Mapping[str, pd.DataFrame] | None = None,
+                       min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
+                       frames: pd.DataFrame | None = None) -> pd.DataFrame:
     """Metrics of every criterion x muscle on the cohort mean EMG and on each participant's mean EMG.
 
     Columns: ``level`` (cohort | participant), ``participant`` ("all" for the cohort), ``muscle``,
@@ -344,8 +436,11 @@ def comparison_metrics(activations: pd.DataFrame, summary: pd.DataFrame | None, 
     in both the activations and the EMG; ``summary=None`` gives the cohort rows only.
     ``participant_activations`` (per-participant model scaling): each participant's EMG is compared with
     the predictions of the model scaled to that participant instead of the cohort-mean model.
+    Undetermined rows (``zero_capacity`` or active capacity < ``min_capacity_fraction`` * F0; capacity
+    from ``frames`` for the cohort model, else recovered from each activations table) are left out.
     """
     _require_columns(activations, ACTIVATION_COLUMNS, "activations")
+    min_capacity_fraction = _capacity_fraction_value(min_capacity_fraction)
     _require_columns(cohort_summary, COHORT_COLUMNS, "cohort summary")
     if summary is not None:
         _require_columns(summary, SUMMARY_COLUMNS, "EMG summary")
@@ -364,9 +459,11 @@ def comparison_metrics(activations: pd.DataFrame, summary: pd.DataFrame | None, 
         raise ValueError(f"per-participant activations are missing for participants {missing}")
     rows = []
     for criterion in criteria:
-        cohort_pred = predicted_activation_table(activations, method=method, criterion=criterion)
+        cohort_pred = predicted_activation_table(activations, method=method, criterion=criterion,
+                                                 min_capacity_fraction=min_capacity_fraction, frames=frames)
         for level, pid, emg in emg_sets:
-            pred = (predicted_activation_table(own[pid], method=method, criterion=criterion)
+            pred = (predicted_activation_table(own[pid], method=method, criterion=criterion,
+                                               min_capacity_fraction=min_capacity_fraction)
                     if level == "participant" and own else cohort_pred)
             t = pred.index.to_numpy(dtype=float)
             _check_same_times(t, emg.index.to_numpy(dtype=float),
@@ -579,8 +676,9 @@ def solver_comparison(activations: pd.DataFrame, *, activation_tol: float = 1e-4
         if g.empty or s.empty:
             raise ValueError(f"criterion {criterion!r} lacks {'global' if g.empty else 'slsqp'} rows in the "
                              "activations table")
-        ga = predicted_table(sub, method="global", criterion=criterion)
-        sa = predicted_table(sub, method="slsqp", criterion=criterion).reindex_like(ga)
+        # Solver agreement is judged on every row with capacity (only zero_capacity rows left out).
+        ga = predicted_table(sub, method="global", criterion=criterion, min_capacity_fraction=0.0)
+        sa = predicted_table(sub, method="slsqp", criterion=criterion, min_capacity_fraction=0.0).reindex_like(ga)
         gf = _per_frame(g)
         sf = _per_frame(s).reindex(gf.index)
         global_ok = gf["solved"].to_numpy(dtype=bool)
@@ -638,6 +736,9 @@ CLAIM_STATEMENTS = {
 def coactivation_index(activations: pd.DataFrame, *, method: str, criterion: str) -> float:
     """Mean over solved frames of the Falconer & Winter (1985) index 2 M_antagonist / (M_ag + M_antag).
 
+    Not part of any claim: computed on moments, which the moment constraint largely fixes, it barely
+    depends on the criterion (identical for k = 1..4 on the demo run).
+
     Per frame, M_ag is the summed moment (``moment_Nm``) of the muscles acting in the direction of the
     net muscle moment and M_antag the summed magnitude of those acting against it; 0 = no antagonist
     activity, 1 = equal and opposite. Frames with no muscle moment are left out.
@@ -655,16 +756,19 @@ def coactivation_index(activations: pd.DataFrame, *, method: str, criterion: str
 
 
 def flexor_coactivation(activations: pd.DataFrame, *, method: str, criterion: str,
-                        muscles: Sequence[str] = ("biceps", "brachioradialis")) -> float:
+                        muscles: Sequence[str] = ("biceps", "brachioradialis"),
+                        min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
+                        frames: pd.DataFrame | None = None) -> float:
     """Load sharing between synergists: cycle mean of min(a_1, a_2) of the two ``muscles``.
 
     The common area of the two activation curves divided by the cycle time (Winter's co-contraction
     overlap, without normalisation): 0 when either muscle is silent, large when both work together.
-    Averaged over frames where both activations are determined (solved, not ``zero_capacity``).
+    Averaged over frames where both activations are determined (see :func:`predicted_table`).
     """
     if len(muscles) != 2:
         raise ValueError(f"flexor_coactivation needs exactly two muscles, got {list(muscles)}")
-    wide = predicted_activation_table(activations, method=method, criterion=criterion)
+    wide = predicted_activation_table(activations, method=method, criterion=criterion,
+                                      min_capacity_fraction=min_capacity_fraction, frames=frames)
     _require_muscles(wide, muscles, "C2")
     both = np.minimum(wide[muscles[0]].to_numpy(dtype=float), wide[muscles[1]].to_numpy(dtype=float))
     return float(np.nanmean(both)) if np.isfinite(both).any() else float("nan")
@@ -694,25 +798,27 @@ def _rms(x: np.ndarray) -> float:
 
 
 def j1_j2_differences(activations: pd.DataFrame, *, method: str = "global",
-                      ks: Sequence[int] = (1, 2, 3, 4)) -> pd.DataFrame:
+                      ks: Sequence[int] = (1, 2, 3, 4), min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
+                      frames: pd.DataFrame | None = None) -> pd.DataFrame:
     """J1 against each J2,k, per muscle: RMS over the cycle of the activation and normalised-force
     differences and the largest activation difference with where it occurs.
 
-    Frames are those determined under both criteria (solved, muscle not ``zero_capacity``). Columns:
+    Frames are those determined under both criteria (solved, muscle not ``zero_capacity``, active
+    capacity >= ``min_capacity_fraction`` * F0). Columns:
     ``k``, ``muscle``, ``n_frames``, ``rms_activation``, ``rms_normalised_force`` (F/F0; NaN without a
     ``normalised_force`` column), ``max_activation``, ``max_activation_time_s`` and
     ``max_activation_capacity``: the muscle's active capacity there as a fraction of F0, recovered exactly
     as (difference in F/F0) / (difference in activation) since the passive force is the same for both.
     """
-    base_a = predicted_table(activations, method=method, criterion=J1)
+    opts = {"method": method, "min_capacity_fraction": min_capacity_fraction, "frames": frames}
+    base_a = predicted_table(activations, criterion=J1, **opts)
     has_force = "normalised_force" in activations.columns
-    base_f = predicted_table(activations, method=method, criterion=J1, value="normalised_force") \
-        if has_force else None
+    base_f = predicted_table(activations, criterion=J1, value="normalised_force", **opts) if has_force else None
     rows = []
     for k in ks:
-        other_a = predicted_table(activations, method=method, criterion=hill_criterion(k)).reindex_like(base_a)
-        other_f = (predicted_table(activations, method=method, criterion=hill_criterion(k),
-                                   value="normalised_force").reindex_like(base_f) if has_force else None)
+        other_a = predicted_table(activations, criterion=hill_criterion(k), **opts).reindex_like(base_a)
+        other_f = (predicted_table(activations, criterion=hill_criterion(k), value="normalised_force",
+                                   **opts).reindex_like(base_f) if has_force else None)
         for muscle in base_a.columns:
             da = (other_a[muscle] - base_a[muscle]).to_numpy(dtype=float)
             df = ((other_f[muscle] - base_f[muscle]).to_numpy(dtype=float) if has_force
@@ -735,15 +841,19 @@ def paper_claims(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metric
                  method: str = "global", mid_range_s: tuple[float, float] = (0.5, 1.5),
                  little_threshold: float = 0.05, silent_threshold: float = 0.01,
                  c1_quantity: str = "normalised_force",
-                 sharing_muscles: Sequence[str] = ("biceps", "brachioradialis")) -> pd.DataFrame:
+                 sharing_muscles: Sequence[str] = ("biceps", "brachioradialis"),
+                 min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
+                 frames: pd.DataFrame | None = None) -> pd.DataFrame:
     """The paper's claims C1-C4, each measured on the data (definitions in the README's section "Comparing predictions with EMG").
 
     Columns: ``claim``, ``statement``, ``quantity`` (what was measured), ``value`` (the numbers, as text),
     ``holds`` (bool), ``method``. ``metrics`` are the cohort rows of :func:`comparison_metrics` for this
-    ``method``; mean activations are over the determined frames of the whole cycle (solved frames,
-    ``zero_capacity`` rows left out). ``c1_quantity``: ``normalised_force`` (default; F/F0, what the
-    criteria see) or ``activation``; C1 holds when the worst per-muscle RMS difference over the cycle is
-    <= ``little_threshold``. C2's co-activation is :func:`flexor_coactivation` of ``sharing_muscles``.
+    ``method`` (computed with the same ``min_capacity_fraction``); every quantity uses determined rows
+    only: solved frames, neither ``zero_capacity`` nor active capacity < ``min_capacity_fraction`` * F0
+    (capacity from ``frames`` or recovered from ``activations``). C1 holds when the worst per-muscle RMS
+    difference over the cycle is <= ``little_threshold`` for BOTH F/F0 and the activation;
+    ``c1_quantity`` (``normalised_force`` or ``activation``) only chooses which is reported first. C2's
+    co-activation is :func:`flexor_coactivation` of ``sharing_muscles``.
     """
     _require_columns(activations, ACTIVATION_COLUMNS, "activations")
     _require_columns(cohort_summary, COHORT_COLUMNS, "cohort summary")
@@ -758,53 +868,63 @@ def paper_claims(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metric
     if c1_quantity == "normalised_force" and "normalised_force" not in activations.columns:
         raise ValueError("activations table lacks column 'normalised_force' needed for C1 "
                          "(c1_quantity='normalised_force'); re-run the optimisation stage or use 'activation'")
+    min_capacity_fraction = _capacity_fraction_value(min_capacity_fraction)
+    det = {"min_capacity_fraction": min_capacity_fraction, "frames": frames}
     ks = (1, 2, 3, 4)
     hill = [hill_criterion(k) for k in ks]
     _require_criteria(activations, method, [J1, *hill], "C1-C4")
-    pred = {c: predicted_activation_table(activations, method=method, criterion=c) for c in [J1, *hill]}
+    pred = {c: predicted_activation_table(activations, method=method, criterion=c, **det) for c in [J1, *hill]}
     for c in pred:
         _require_muscles(pred[c], ("biceps", "brachioradialis", "triceps"), "C2-C4")
     mean_act = {c: pred[c].mean(axis=0, skipna=True) for c in pred}
     rows = []
 
-    # C1: RMS over the cycle of the J1 - J2,k difference per muscle; worst muscle and k decide.
-    c1 = j1_j2_differences(activations, method=method)
+    # C1: RMS over the cycle of the J1 - J2,k difference per muscle; worst muscle and k decide. It holds
+    # only when both the force (F/F0) and the activation differences are little.
+    c1 = j1_j2_differences(activations, method=method, **det)
     key = "rms_normalised_force" if c1_quantity == "normalised_force" else "rms_activation"
-    worst = c1.loc[c1[key].idxmax()]
     other = "rms_activation" if key == "rms_normalised_force" else "rms_normalised_force"
+    worst = c1.loc[c1[key].idxmax()]
     worst_other = c1.loc[c1[other].idxmax()]
     top = c1.loc[c1["max_activation"].idxmax()]
     per_k = c1.groupby("k")[key].max()
     unit = "F/F0" if key == "rms_normalised_force" else "activation"
+    other_unit = "activation" if unit == "F/F0" else "F/F0"
+    ok_key = bool(worst[key] <= little_threshold)
+    ok_other = bool(worst_other[other] <= little_threshold)
     where = f"{top['muscle']} k{int(top['k'])} at t = {top['max_activation_time_s']:g} s"
     if np.isfinite(top["max_activation_capacity"]):
         where += f", active capacity {100 * top['max_activation_capacity']:.1f} % of F0"
-    rows.append({"claim": "C1", "quantity": f"RMS over the cycle of {_C1_TEXT[key]} (J1 - J2,k), per muscle "
-                 f"and k = 1..4; holds if the worst <= {little_threshold:g}. Also: RMS of "
-                 f"{_C1_TEXT[other]} and max |a_J1 - a_J2,k| over frames (ill-conditioned where a muscle has "
-                 "almost no active capacity)",
-                 "value": f"worst RMS {unit} {worst[key]:.4f} ({worst['muscle']} k{int(worst['k'])}; per k "
-                 + ", ".join(f"k{k} {v:.4f}" for k, v in per_k.items())
-                 + f"); RMS {'activation' if unit == 'F/F0' else 'F/F0'} worst {worst_other[other]:.4f} "
+    force_ok, activation_ok = (ok_key, ok_other) if unit == "F/F0" else (ok_other, ok_key)
+    verdict = {(True, True): "holds on force and on activation", (True, False): "holds on force, not on activation",
+               (False, True): "holds on activation, not on force",
+               (False, False): "fails on force and on activation"}[(force_ok, activation_ok)]
+    rows.append({"claim": "C1", "quantity": f"RMS over the cycle of {_C1_TEXT[key]} and of {_C1_TEXT[other]} "
+                 f"(J1 - J2,k), per muscle and k = 1..4, determined frames only (active capacity >= "
+                 f"{100 * min_capacity_fraction:g} % of F0); holds if the worst of BOTH <= {little_threshold:g}. "
+                 "Also: max |a_J1 - a_J2,k| over frames",
+                 "value": f"worst RMS {unit} {worst[key]:.4f} ({worst['muscle']} k{int(worst['k'])}; "
+                 "per k " + ", ".join(f"k{k} {v:.4f}" for k, v in per_k.items())
+                 + f"); worst RMS {other_unit} {worst_other[other]:.4f} "
                  f"({worst_other['muscle']} k{int(worst_other['k'])}); max |da| {top['max_activation']:.4f} "
-                 f"({where})",
-                 "holds": bool(worst[key] <= little_threshold)})
+                 f"({where}); {verdict}",
+                 "holds": ok_key and ok_other})
 
     # C2: among k = 1..4, k = 4 has the lowest mean biceps, highest mean brachioradialis and the most
-    # flexor load sharing (flexor_coactivation); the Falconer-Winter index is reported alongside.
+    # flexor load sharing (flexor_coactivation). The moment-based Falconer-Winter index is not reported:
+    # the moment constraint fixes the moments almost entirely, so it is the same for every k.
     biceps = {k: float(mean_act[hill_criterion(k)]["biceps"]) for k in ks}
     brachio = {k: float(mean_act[hill_criterion(k)]["brachioradialis"]) for k in ks}
     sharing = {k: flexor_coactivation(activations, method=method, criterion=hill_criterion(k),
-                                      muscles=sharing_muscles) for k in ks}
-    coact = {k: coactivation_index(activations, method=method, criterion=hill_criterion(k)) for k in ks}
+                                      muscles=sharing_muscles, **det) for k in ks}
     holds2 = (min(biceps, key=biceps.get) == 4 and max(brachio, key=brachio.get) == 4
               and max(sharing, key=sharing.get) == 4)
     pair = "+".join(sharing_muscles)
     rows.append({"claim": "C2", "quantity": "among k = 1..4: cycle-mean biceps activation (lowest?), cycle-mean "
                  f"brachioradialis activation (highest?), flexor co-activation = cycle-mean min(a) of {pair} "
-                 "(highest?); Falconer-Winter flexor/extensor index reported, not tested",
+                 "(highest?); determined frames only",
                  "value": "biceps " + _fmt(biceps) + "; brachioradialis " + _fmt(brachio) + f"; co-activation "
-                 f"{pair} " + _fmt(sharing) + "; Falconer-Winter " + _fmt(coact),
+                 f"{pair} " + _fmt(sharing),
                  "holds": bool(holds2)})
 
     # C3: among k = 1..4, k = 1 has the highest mean biceps; its brachioradialis never exceeds the threshold.
@@ -859,17 +979,21 @@ def _short(criterion: str) -> str:
 
 
 def claims_by_solver(activations: pd.DataFrame, cohort_summary: pd.DataFrame, *, delay_s: float,
-                     lag_search_s: float, onset_threshold: float, **claim_options: Any) -> pd.DataFrame:
+                     lag_search_s: float, onset_threshold: float,
+                     min_capacity_fraction: float = MIN_CAPACITY_FRACTION, frames: pd.DataFrame | None = None,
+                     **claim_options: Any) -> pd.DataFrame:
     """The claims evaluated on the global optimum and on SLSQP's solutions: does any conclusion change?
 
     Columns: ``claim``, ``statement``, ``quantity``, ``value_global``, ``holds_global``, ``value_slsqp``,
-    ``holds_slsqp``, ``conclusion_changes``. ``claim_options`` go to :func:`paper_claims`.
+    ``holds_slsqp``, ``conclusion_changes``. ``claim_options`` go to :func:`paper_claims`; the same
+    ``min_capacity_fraction`` (and ``frames``) decide the determined rows of metrics and claims.
     """
     per_method = {}
+    det = {"min_capacity_fraction": min_capacity_fraction, "frames": frames}
     for m in ("global", "slsqp"):
         metrics = comparison_metrics(activations, None, cohort_summary, method=m, delay_s=delay_s,
-                                     lag_search_s=lag_search_s, onset_threshold=onset_threshold)
-        per_method[m] = paper_claims(activations, cohort_summary, metrics, method=m, **claim_options)
+                                     lag_search_s=lag_search_s, onset_threshold=onset_threshold, **det)
+        per_method[m] = paper_claims(activations, cohort_summary, metrics, method=m, **det, **claim_options)
     g, s = per_method["global"], per_method["slsqp"]
     out = g[["claim", "statement", "quantity"]].copy()
     out["value_global"], out["holds_global"] = g["value"], g["holds"]

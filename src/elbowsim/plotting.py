@@ -20,10 +20,14 @@ from matplotlib.figure import Figure
 
 from elbowsim.comparison import (
     J1,
-    ZERO_CAPACITY_STATUS,
+    MIN_CAPACITY_FRACTION,
     criterion_order,
+    low_capacity_table,
     predicted_activation_table,
     solved_rows,
+)
+from elbowsim.comparison import (
+    active_capacity_fraction as active_capacity_fraction,  # re-exported: the figures' capacity helper
 )
 from elbowsim.criteria import HillLangmuir, SumSquaredActivation
 from elbowsim.solvers_global import FrameArrays
@@ -43,7 +47,9 @@ EMG_COLOUR = "#555555"
 LOW_CAPACITY_COLOUR = "0.88"
 # Frames where a muscle's active capacity is below this fraction of F0 are shaded in Figs. 4 and 5: there a
 # force-based criterion (J2) can drive the activation to 1 for a few newtons, so the activation says little.
-LOW_CAPACITY_FRACTION = 0.05
+# The same constant as the metrics' and claims' determinacy threshold (comparison.MIN_CAPACITY_FRACTION):
+# the shaded values are drawn but left out of every metric and claim.
+LOW_CAPACITY_FRACTION = MIN_CAPACITY_FRACTION
 # The y-axis is limited (and says so) only when the shaded frames reach beyond this many times the rest.
 Y_LIMIT_FACTOR = 1.5
 FORMATS = ("png", "svg", "pdf")
@@ -184,7 +190,7 @@ def plot_objective_functions(*, ks: Sequence[int] = (1, 2, 3, 4), half_saturatio
                              n_points: int = 201) -> Figure:
     """Fig. 3: per-muscle cost against normalised force x = F/F0, corrected form beside the printed one.
 
-    Left: a² (with a = x, the isometric optimum) and the Hill-Langmuir occupancy
+    Left: J1's a² drawn with a = x, i.e. assuming F = F0 a (the legend says so), and the Hill-Langmuir occupancy
     G_k(x) = (x/h)^k / (1 + (x/h)^k), h = ``half_saturation``. Right: the paper's printed
     1 / (1 + (x/2)^k), which decreases with force. Every curve is computed by the criteria module's own
     ``objective`` (``SumSquaredActivation``, ``HillLangmuir`` with ``form`` corrected / as_printed), so
@@ -197,7 +203,8 @@ def plot_objective_functions(*, ks: Sequence[int] = (1, 2, 3, 4), half_saturatio
     titles = ("Corrected: Hill-Langmuir occupancy $G_k$", "As printed: $1/(1 + (F/2F_0)^k)$")
     j1 = _criterion_curve(SumSquaredActivation(), x)
     for ax, title, printed in zip(axes[0], titles, (False, True), strict=True):
-        ax.plot(x, j1, color=CRITERION_COLOURS[J1], label="$a^2$ (J1)")
+        # J1 is a cost on activation; drawn against F/F0 it assumes F = F0 a (no passive force, full capacity).
+        ax.plot(x, j1, color=CRITERION_COLOURS[J1], label="J1: $a^2$ (with $a = F/F_0$)")
         for k in ks:
             # The printed "2 F0" is F0 / h at the paper's h = 0.5 (see criteria.HillLangmuir).
             criterion = (HillLangmuir(k, 0.5, form="as_printed") if printed
@@ -215,34 +222,6 @@ def plot_objective_functions(*, ks: Sequence[int] = (1, 2, 3, 4), half_saturatio
 
 # ------------------------------------------------------------------------------------------ Fig. 4
 
-def active_capacity_fraction(activations: pd.DataFrame, *, method: str = "global",
-                             frames: pd.DataFrame | None = None) -> pd.DataFrame:
-    """Active capacity / F0 per frame (index ``time_s``) and muscle (columns).
-
-    From the model ``frames`` table (``active_capacity_N``, ``max_isometric_force_N``) when given. Otherwise
-    recovered from the activations: in one frame the passive force is the same under every criterion, so
-    capacity / F0 = (difference in ``normalised_force``) / (difference in activation) between the
-    criteria with the lowest and highest activation; NaN where every criterion gives the same activation
-    (or the table has no ``normalised_force``), 0 on ``zero_capacity`` rows.
-    """
-    if frames is not None:
-        _require(frames, ("time_s", "muscle", "active_capacity_N", "max_isometric_force_N"), "model frames")
-        per = frames.groupby(["time_s", "muscle"], sort=True)[["active_capacity_N", "max_isometric_force_N"]].first()
-        return (per["active_capacity_N"] / per["max_isometric_force_N"]).unstack("muscle").astype(float)
-    sel = activations[activations["method"] == method]
-    zero = (sel["status"].astype(str) == ZERO_CAPACITY_STATUS).groupby([sel["time_s"], sel["muscle"]]).any()
-    if "normalised_force" not in sel.columns:
-        out = pd.Series(np.nan, index=zero.index)
-    else:
-        ok = sel[solved_rows(sel["status"]) & np.isfinite(sel["activation"]) & np.isfinite(sel["normalised_force"])]
-        g = ok.groupby(["time_s", "muscle"], sort=True)
-        lo = ok.loc[g["activation"].idxmin()].set_index(["time_s", "muscle"])
-        hi = ok.loc[g["activation"].idxmax()].set_index(["time_s", "muscle"])
-        da = hi["activation"] - lo["activation"]
-        out = ((hi["normalised_force"] - lo["normalised_force"]) / da).where(da > 1e-6).reindex(zero.index)
-    return out.where(~zero, 0.0).unstack("muscle").astype(float).sort_index()
-
-
 def _runs(times: np.ndarray, mask: np.ndarray) -> list[tuple[float, float]]:
     """(start, end) of each run of consecutive True frames, widened by half a frame on each side."""
     if not mask.any():
@@ -255,8 +234,7 @@ def _runs(times: np.ndarray, mask: np.ndarray) -> list[tuple[float, float]]:
 
 def _low_capacity(activations: pd.DataFrame, method: str, frames: pd.DataFrame | None,
                   fraction: float) -> pd.DataFrame:
-    capacity = active_capacity_fraction(activations, method=method, frames=frames)
-    return capacity.lt(fraction) & capacity.notna()
+    return low_capacity_table(activations, method=method, min_capacity_fraction=fraction, frames=frames)
 
 
 def _shade_and_limit(ax: Any, muscle: str, low: pd.DataFrame, fraction: float,
@@ -266,7 +244,8 @@ def _shade_and_limit(ax: Any, muscle: str, low: pd.DataFrame, fraction: float,
     mask = low[muscle] if muscle in low.columns else pd.Series(False, index=low.index)
     for i, (a, b) in enumerate(_runs(mask.index.to_numpy(dtype=float), mask.to_numpy(dtype=bool))):
         ax.axvspan(a, b, color=LOW_CAPACITY_COLOUR, linewidth=0, zorder=0,
-                   label=f"active capacity < {100 * fraction:g} % of F0" if i == 0 else None)
+                   label=f"active capacity < {100 * fraction:g} % of F0 (undetermined: not in metrics)"
+                   if i == 0 else None)
     if not limit_y or not mask.any():
         return
     inside, outside = [other_top], [other_top]
@@ -308,7 +287,9 @@ def plot_predicted_activations(activations: pd.DataFrame, *, method: str = "glob
     """Fig. 4: predicted activation over the cycle, one panel per muscle, one line per criterion.
 
     Unsolved frames and ``zero_capacity`` rows (activation undetermined) are gaps in the lines. Frames
-    where the muscle's active capacity is below ``low_capacity_fraction`` of F0 are shaded (capacity
+    where the muscle's active capacity is below ``low_capacity_fraction`` of F0 (default: the metrics'
+    threshold :data:`elbowsim.comparison.MIN_CAPACITY_FRACTION`) are drawn but shaded: the metrics and
+    claims leave them out as undetermined (capacity
     from ``frames``, else recovered from the table, see :func:`active_capacity_fraction`). When the lines
     reach more than 1.5 times higher inside the shaded frames than elsewhere and ``limit_y``, the y-axis
     is limited to the rest, the points beyond it are marked ▲ at the top edge and the legend says so.
@@ -321,7 +302,8 @@ def plot_predicted_activations(activations: pd.DataFrame, *, method: str = "glob
     fig, axes = _new_figure(1, len(muscle_list), width=2.6 * len(muscle_list) + 2.2, height=2.8)
     lines: dict[str, list[tuple[pd.Series, str | None]]] = {m: [] for m in muscle_list}
     for name in names:
-        wide = predicted_activation_table(activations, method=method, criterion=name)
+        # Shaded (low-capacity) values are drawn, so the figure shows what the metrics leave out.
+        wide = predicted_activation_table(activations, method=method, criterion=name, min_capacity_fraction=0.0)
         for ax, muscle in zip(axes[0], muscle_list, strict=True):
             ax.plot(wide.index, wide[muscle], color=_colour(name), label=criterion_label(name))
             lines[muscle].append((wide[muscle], _colour(name)))
@@ -357,7 +339,7 @@ def plot_prediction_vs_emg(activations: pd.DataFrame, cohort_summary: pd.DataFra
         ax.plot(t, mean, color=EMG_COLOUR, linestyle="--", label="EMG mean")
         lines = []
         for name in criteria:
-            wide = predicted_activation_table(activations, method=method, criterion=name)
+            wide = predicted_activation_table(activations, method=method, criterion=name, min_capacity_fraction=0.0)
             if muscle not in wide.columns:
                 raise ValueError(f"activations lack muscle {muscle!r} for criterion {name!r}")
             ax.plot(wide.index, wide[muscle], color=_colour(name), label=criterion_label(name))

@@ -4,6 +4,7 @@
 rule compare:
     input:
         activations="results/{cohort}/optimisation/activations.csv",
+        frames="results/{cohort}/model/frames.csv",
         summary="results/{cohort}/emg/summary.csv",
         cohort_summary="results/{cohort}/emg/cohort_summary.csv",
         participant_activations=participant_activation_inputs,

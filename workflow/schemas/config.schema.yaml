@@ -192,6 +192,7 @@ properties:
       repeated_measures: {type: string, enum: [friedman, mixedlm], default: friedman}
       alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05}
       method: {type: string, enum: [global, cvxpy, slsqp], default: global}
+      min_capacity_fraction: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.05, description: "a muscle's predicted activation is undetermined (left out of metrics and claims, shaded in the figures) where its active capacity is below this fraction of F0"}
       claims:
         type: object
         additionalProperties: false
