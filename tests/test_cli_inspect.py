@@ -10,14 +10,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from shared_fixtures import REAL, needs_real
 
 from elbowsim import cli
 
-SHARED = Path(__file__).resolve().parents[1].parent / "shared"
-REAL = SHARED / "fixtures" / "shimmer-real"
-needs_real = pytest.mark.skipif(
-    not REAL.is_dir(), reason=f"real Shimmer exports not found at {REAL} (the ../shared checkout is absent)"
-)
 EMG_UNCAL = "pyshimmer_exg-emg24bit_uncalibrated_consensys.csv"
 RESAVED = "SampleGSRPPG_Session1_Shimmer_B640_Calibrated_SD.spreadsheet-resaved.csv"
 

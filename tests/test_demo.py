@@ -14,7 +14,9 @@ import pytest
 import yaml
 from scipy import signal
 
-from elbowsim import demo
+from elbowsim import demo, shimmer
+from elbowsim.emg import EmgSettings
+from elbowsim.emg_tables import process_participant
 
 REPO = Path(__file__).resolve().parents[1]
 DEMO = REPO / "data" / "raw" / "demo"
@@ -144,7 +146,6 @@ def test_java_style_number_formatting() -> None:
 
 
 def test_every_committed_file_parses_with_the_project_reader() -> None:
-    shimmer = pytest.importorskip("elbowsim.shimmer", reason="needs the Shimmer reader (elbowsim.shimmer)")
     for root in (DEMO, HOSTILE):
         trials = sheet(root, "trials.csv")
         planted = sheet(HOSTILE, "planted_problems.csv") if root == HOSTILE else None
@@ -224,11 +225,6 @@ def test_ground_truth_is_recovered_by_a_plain_scipy_chain_on_the_true_timing() -
 
 
 def test_ground_truth_envelope_is_recovered_by_the_documented_chain(config: dict) -> None:
-    try:
-        from elbowsim.emg import EmgSettings
-        from elbowsim.emg_tables import process_participant
-    except ImportError:
-        pytest.skip("needs the EMG chain (elbowsim.emg, elbowsim.emg_tables)")
     settings = EmgSettings.from_config(config["emg"], config["cohorts"]["demo"], cohort_name="demo")
     trials = sheet(DEMO, "trials.csv")
     truth = pd.read_csv(DEMO / "ground_truth/activation.csv")
@@ -316,11 +312,6 @@ def test_hostile_cohort_has_each_planted_problem() -> None:
 
 
 def test_documented_chain_names_each_planted_problem_and_processes_the_rest(config: dict) -> None:
-    try:
-        from elbowsim.emg import EmgSettings
-        from elbowsim.emg_tables import process_participant
-    except ImportError:
-        pytest.skip("needs the EMG chain (elbowsim.emg, elbowsim.emg_tables)")
     settings = EmgSettings.from_config(config["emg"], config["cohorts"]["demo"], cohort_name="demo")
     trials = sheet(HOSTILE, "trials.csv")
     truth = pd.read_csv(HOSTILE / "ground_truth/activation.csv")

@@ -10,13 +10,14 @@ import pandas as pd
 import pytest
 import yaml
 from scipy import signal
+from shared_fixtures import REAL
 
 from elbowsim import emg
 from elbowsim.emg import EmgSettings, EmgSettingsError
+from elbowsim.shimmer import read_export
 
 REPO = Path(__file__).resolve().parents[1]
-SHARED = REPO.parent / "shared"
-REAL_EMG = SHARED / "fixtures" / "shimmer-real" / "pyshimmer_exg-emg24bit_calibrated_consensys.csv"
+REAL_EMG = REAL / "pyshimmer_exg-emg24bit_calibrated_consensys.csv"
 FS = 256.0
 
 
@@ -253,8 +254,7 @@ def test_nyquist_follows_the_cohort_rate() -> None:
 def test_dc_removal_on_the_real_emg_export() -> None:
     if not REAL_EMG.exists():
         pytest.skip(f"real Shimmer fixtures not present at {REAL_EMG.parent} (../shared is absent)")
-    shimmer = pytest.importorskip("elbowsim.shimmer", reason="the Shimmer reader (elbowsim.shimmer) is not importable")
-    recording = shimmer.read_export(REAL_EMG)
+    recording = read_export(REAL_EMG)
     fs = recording.sampling_rate_hz
     assert fs == pytest.approx(512.0)
     s = settings()

@@ -338,7 +338,6 @@ def write_consensys(path: Path, recording: Recording) -> None:
 
 
 def test_process_participant_through_the_shimmer_reader(tmp_path: Path, tables: dict[str, pd.DataFrame]) -> None:
-    pytest.importorskip("elbowsim.shimmer", reason="the Shimmer reader (elbowsim.shimmer) is not importable")
     rows, recordings = participant()
     for path, recording in recordings.items():
         write_consensys(tmp_path / path.relative_to("/raw"), recording)
@@ -353,13 +352,8 @@ def test_process_participant_through_the_shimmer_reader(tmp_path: Path, tables: 
 
 def test_demo_participant_matches_its_ground_truth() -> None:
     truth_mvc = DEMO / "ground_truth" / "mvc.csv"
-    if not truth_mvc.exists() or not (DEMO / "trials.csv").exists():
-        pytest.skip(f"demo cohort not generated at {DEMO}")
-    pytest.importorskip("elbowsim.shimmer", reason="the Shimmer reader (elbowsim.shimmer) is not importable")
     trials = pd.read_csv(DEMO / "trials.csv", dtype=str, keep_default_na=False)
     truth = pd.read_csv(truth_mvc)
-    if not {"participant", "muscle", "mvc_rms_mV"} <= set(truth.columns):
-        pytest.skip("demo ground truth has another layout")
     pid = sorted(trials["participant"].unique())[0]
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -374,9 +368,6 @@ def test_demo_participant_matches_its_ground_truth() -> None:
 def test_hostile_demo_cohort_problems_are_handled_per_participant() -> None:
     hostile = REPO / "data" / "raw" / "demo-hostile"
     planted = hostile / "planted_problems.csv"
-    if not planted.exists():
-        pytest.skip(f"hostile demo cohort not generated at {hostile}")
-    pytest.importorskip("elbowsim.shimmer", reason="the Shimmer reader (elbowsim.shimmer) is not importable")
     trials = pd.read_csv(hostile / "trials.csv", dtype=str, keep_default_na=False)
     problems = pd.read_csv(planted, dtype=str, keep_default_na=False)
     for row in problems.itertuples(index=False):

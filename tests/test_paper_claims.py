@@ -9,6 +9,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from elbowsim import model
 from elbowsim.criteria import criterion_from_config
 from elbowsim.problem import Problem
 from elbowsim.solvers import solve_all
@@ -18,7 +19,6 @@ PAPER_CRITERIA = ["sum_squared_activation"] + [f"hill_langmuir_k{k}" for k in ra
 
 @pytest.fixture(scope="module")
 def default_solution() -> tuple[pd.DataFrame, pd.Series]:
-    model = pytest.importorskip("elbowsim.model")
     config = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text())
     frames = model.compute_frames(model.ModelSettings.from_config(config["model"]), 72.0, 1.792)
     problem = Problem.from_frames(frames, muscles=["biceps", "brachioradialis", "triceps"])
@@ -67,7 +67,6 @@ def test_global_never_worse_than_paper_slsqp(default_solution, k: int, record_pr
     from elbowsim.solvers import frame_arrays, solve
 
     table, _ = default_solution
-    model = pytest.importorskip("elbowsim.model")
     config = yaml.safe_load((Path(__file__).resolve().parents[1] / "config" / "config.yaml").read_text())
     frames = model.compute_frames(model.ModelSettings.from_config(config["model"]), 72.0, 1.792)
     problem = Problem.from_frames(frames, muscles=["biceps", "brachioradialis", "triceps"])

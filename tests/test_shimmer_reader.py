@@ -10,16 +10,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from shared_fixtures import REAL, needs_real
 
 from elbowsim.recording import Gap, ShimmerFormatError
 from elbowsim.shimmer import ShimmerWarning, describe, read_export
 from elbowsim.shimmer_timebase import TimebaseError, estimate_timebase, snap_to_shimmer_rate
-
-SHARED = Path(__file__).resolve().parents[1].parent / "shared"
-REAL = SHARED / "fixtures" / "shimmer-real"
-needs_real = pytest.mark.skipif(
-    not REAL.is_dir(), reason=f"real Shimmer exports not found at {REAL} (the ../shared checkout is absent)"
-)
 
 EMG_CAL = "pyshimmer_exg-emg24bit_calibrated_consensys.csv"
 EMG_UNCAL = "pyshimmer_exg-emg24bit_uncalibrated_consensys.csv"

@@ -6,12 +6,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from shared_fixtures import REAL
 
 from elbowsim.recording import Channel, Recording
 from elbowsim.trial import TrialAssemblyError, assemble_recordings, assemble_trial
 
-SHARED = Path(__file__).resolve().parents[1].parent / "shared"
-REAL = SHARED / "fixtures" / "shimmer-real"
 FS = 256.0
 PERIOD_MS = 1000.0 / FS
 T0 = 1.7e12  # Unix ms
@@ -156,7 +155,6 @@ def test_real_calibrated_and_uncalibrated_exports_of_one_recording_align_exactly
     cal, uncal = (REAL / f"pyshimmer_exg-emg24bit_{k}_consensys.csv" for k in ("calibrated", "uncalibrated"))
     if not cal.exists():
         pytest.skip(f"real Shimmer fixtures not present at {REAL} (../shared is absent)")
-    pytest.importorskip("elbowsim.shimmer", reason="the Shimmer reader (elbowsim.shimmer) is not importable")
     channel_map = {"biceps": {"unit": "cal", "channel": "EMG_CH1_24BIT"},
                    "triceps": {"unit": "uncal", "channel": "EMG_CH1_24BIT"}}
     trial = assemble_trial({"cal": cal, "uncal": uncal}, channel_map, gain=4, expected_rate_hz=512.0)
