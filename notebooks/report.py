@@ -40,7 +40,7 @@ from IPython.display import HTML, Image, display
 from elbowsim import plotting
 from elbowsim.criteria import criterion_from_config
 from elbowsim.notebook_runner import file_checksums, software_versions
-from elbowsim.report_content import ground_truth_recovery, methods_html, provenance_html
+from elbowsim.report_content import certification_summary, ground_truth_recovery, methods_html, provenance_html
 
 plotting.apply_style()
 pd.set_option("display.precision", 4)
@@ -86,15 +86,9 @@ display(HTML(f"<h1>{title}</h1>{banner}<p>{cohort.get('description', '')}</p>"))
 # ## Methods
 
 # %%
-status_counts = (activations[activations["method"] == "global"].drop_duplicates(["criterion", "time_s"])
-                 .groupby("criterion")["status"].value_counts().unstack(fill_value=0))
-certified = {}
-for label in labels:
-    part = activations[(activations["method"] == "global") & (activations["criterion"] == label)]
-    frames = part.drop_duplicates("time_s")
-    optimal = frames[frames["status"] == "optimal"]
-    gap = optimal["certified_gap"].max() if len(optimal) else float("nan")
-    certified[label] = f"{len(optimal)}/{len(frames)} frames certified, largest gap {gap:.1e}"
+certification = certification_summary(activations, method="global")
+certified = {r.criterion: f"{r.n_solved}/{r.n_frames} frames certified, largest gap {r.max_certified_gap:.1e}"
+             for r in certification.itertuples()}
 display(HTML(methods_html(cohort, emg, model, labels, methods, solvers, table["mvc"], n_participants, certified)))
 display(HTML(
     f"<p>Anthropometrics used: cohort mean body mass {anthropometrics['body_mass_kg']:.2f} kg and height "
@@ -177,7 +171,8 @@ else:
                "from the certified global optimum, and the objective gaps.")
 if len(table["claims_by_solver"]):
     show_table(table["claims_by_solver"], "The claims evaluated on SLSQP's solutions: does any conclusion change?")
-show_table(status_counts.reset_index(), "Frame status per criterion (global method).")
+show_table(certification, "Certified global optimum per criterion: frames solved, infeasible frames and the "
+           "largest per-frame certified gap (a proven bound on the distance to the global optimum).")
 
 # %% [markdown]
 # ## Supplementary figures

@@ -2,6 +2,8 @@
 
 from pathlib import Path
 
+import pandas as pd
+
 from elbowsim.cohort import concat_usable, exclusions_table, qc_summary, read_status
 from elbowsim.emg_tables import cohort_summary
 from elbowsim.runlog import log_to
@@ -22,6 +24,6 @@ for name in ("cycles", "summary", "mvc"):
 exclusions = exclusions_table(statuses, read_participants(Path(snakemake.input.participants)), processed)
 write_table(exclusions, snakemake.output.exclusions)
 qc = [read_table(p) for p in snakemake.input.qc]
-write_table(qc_summary(concat_usable(qc, [{"usable": True}] * len(qc)), exclusions), snakemake.output.qc)
+write_table(qc_summary(pd.concat(qc, ignore_index=True), exclusions), snakemake.output.qc)
 log.info("%d participants, %d usable; excluded: %s", len(statuses), sum(bool(s["usable"]) for s in statuses),
          exclusions.to_dict("records"))

@@ -9,7 +9,12 @@ import pytest
 import yaml
 
 from elbowsim.emg import rms_window_samples
-from elbowsim.report_content import ground_truth_recovery, methods_html, provenance_html
+from elbowsim.report_content import (
+    certification_summary,
+    ground_truth_recovery,
+    methods_html,
+    provenance_html,
+)
 from elbowsim.workflow_lint import findings
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -74,3 +79,18 @@ def test_ground_truth_recovery_against_a_hand_computed_curve():
     assert table["rmse"].iloc[0] == pytest.approx(0.1, rel=1e-12)
     assert table["pearson_r"].iloc[0] == pytest.approx(1.0, abs=1e-12)
     assert table["true_peak_time_s"].iloc[0] == pytest.approx(1.0)
+
+
+def test_certification_summary_counts_frames_by_all_their_rows():
+    rows = []
+    statuses = {0.0: ["optimal", "zero_capacity"], 0.5: ["infeasible", "infeasible"], 1.0: ["optimal", "optimal"]}
+    gaps = {0.0: 1e-12, 0.5: np.nan, 1.0: 3e-11}
+    for t, sts in statuses.items():
+        for muscle, st in zip(("biceps", "brachioradialis"), sts, strict=True):
+            rows.append({"criterion": "k4", "method": "global", "time_s": t, "muscle": muscle, "status": st,
+                         "certified_gap": gaps[t]})
+    rows.append({"criterion": "k4", "method": "slsqp", "time_s": 0.0, "muscle": "biceps", "status": "slsqp_failed",
+                 "certified_gap": np.nan})
+    table = certification_summary(pd.DataFrame(rows))
+    assert table.to_dict("records") == [{"criterion": "k4", "n_frames": 3, "n_solved": 2, "n_infeasible": 1,
+                                         "max_certified_gap": 3e-11}]

@@ -147,3 +147,20 @@ def ground_truth_recovery(truth: pd.DataFrame, cohort_summary: pd.DataFrame) -> 
                      "pearson_r": float(np.corrcoef(x, y)[0, 1]), "true_peak_time_s": float(t[np.argmax(x)]),
                      "recovered_peak_time_s": float(t[np.argmax(y)])})
     return pd.DataFrame(rows)
+
+
+def certification_summary(activations: pd.DataFrame, method: str = "global") -> pd.DataFrame:
+    """Per criterion of ``method``: frames, frames solved (every row solved, see comparison.solved_frames),
+    infeasible frames and the largest per-frame certified gap over the solved frames."""
+    from elbowsim.comparison import solved_frames
+
+    rows = []
+    for criterion, part in activations[activations["method"] == method].groupby("criterion", sort=True):
+        solved = solved_frames(part)
+        per_frame = part.groupby("time_s", sort=True)
+        infeasible = per_frame["status"].agg(lambda s: (s == "infeasible").any())
+        gaps = per_frame["certified_gap"].max()[solved]
+        rows.append({"criterion": criterion, "n_frames": int(solved.size), "n_solved": int(solved.sum()),
+                     "n_infeasible": int(infeasible.sum()),
+                     "max_certified_gap": float(gaps.max()) if len(gaps) else float("nan")})
+    return pd.DataFrame(rows, columns=["criterion", "n_frames", "n_solved", "n_infeasible", "max_certified_gap"])
