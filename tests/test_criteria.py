@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 
 from elbowsim.criteria import CRITERIA, Criterion, CriterionConfigError, criterion_from_config
-from elbowsim.solvers_global import FrameArrays, SigmoidShape
+from elbowsim.solvers_global import FrameArrays
+from elbowsim.solvers_sigmoid import SigmoidShape
 
 
 def one_frame(active: list[float], passive: list[float], f0: list[float]) -> FrameArrays:

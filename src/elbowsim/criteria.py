@@ -15,14 +15,8 @@ from typing import Any, ClassVar
 import numpy as np
 from scipy.optimize import minimize
 
-from elbowsim.solvers_global import (
-    FrameArrays,
-    GlobalSolution,
-    SigmoidShape,
-    solve_min_max,
-    solve_power_law,
-    solve_sigmoid,
-)
+from elbowsim.solvers_global import FrameArrays, GlobalSolution, solve_min_max, solve_power_law
+from elbowsim.solvers_sigmoid import SigmoidShape, solve_sigmoid
 
 CRITERIA: dict[str, type[Criterion]] = {}
 
