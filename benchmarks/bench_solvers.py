@@ -1,14 +1,21 @@
 """Benchmark: global vs per-frame SLSQP vs batched cvxpy, on the default model and on random frames.
 
 Run on demand (not a test):  .venv/bin/python benchmarks/bench_solvers.py [--random-frames 20000]
-Prints a markdown table: wall times measured in the same run, their ratios, and the distribution of
-objective differences (method - global) per criterion.
+Prints the compile and load time of the compiled Hill-Langmuir kernel, then a markdown table per frame set:
+solver wall times measured in the same run (the solver alone, as ``solve`` records it in
+``attrs["wall_time_s"]``, the same measure for every method), their ratios, the same ratio end to end (the
+whole ``solve`` call, with the table assembly every method shares), and the distribution of objective
+differences (method - global) per criterion.
 """
 
 from __future__ import annotations
 
 import argparse
+import os
 import platform
+import subprocess
+import sys
+import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -50,10 +57,21 @@ def random_problem(n: int, seed: int = 1) -> Problem:
                    rhs + (r * passive).sum(axis=1))
 
 
-def timed(fn: Callable[[], pd.DataFrame]) -> tuple[pd.DataFrame, float]:
+def timed(fn: Callable[[], pd.DataFrame]) -> tuple[pd.DataFrame, float, float]:
+    """(table, solver wall time, whole call wall time), in seconds."""
     start = time.perf_counter()
     out = fn()
-    return out, time.perf_counter() - start
+    total = time.perf_counter() - start
+    return out, sum(out.attrs["wall_time_s"].values()), total
+
+
+def best_of(fn: Callable[[], pd.DataFrame], repeats: int) -> tuple[pd.DataFrame, float, float]:
+    """Best of several runs (small problems are dominated by overhead and timer noise)."""
+    out, core, total = timed(fn)
+    for _ in range(repeats - 1):
+        _, c, t = timed(fn)
+        core, total = min(core, c), min(total, t)
+    return out, core, total
 
 
 def frame_objective(table: pd.DataFrame) -> np.ndarray:
@@ -64,10 +82,9 @@ def run(problem: Problem, name: str, repeats: int) -> list[str]:
     lines = []
     for entry in CRITERIA:
         crit = criterion_from_config(entry)
-        ours, t_global = timed(lambda crit=crit: solve(problem, crit))
-        for _ in range(repeats - 1):  # best of several runs: small problems are dominated by overhead
-            t_global = min(t_global, timed(lambda crit=crit: solve(problem, crit))[1])
-        slsqp, t_slsqp = timed(lambda crit=crit: solve(problem, crit, "slsqp", start=0.1))
+        solve(problem, crit)  # warm-up: the compiled kernel is loaded once per process
+        ours, g_core, g_total = best_of(lambda crit=crit: solve(problem, crit), repeats)
+        slsqp, s_core, s_total = timed(lambda crit=crit: solve(problem, crit, "slsqp", start=0.1))
         g = frame_objective(ours)
         s = frame_objective(slsqp)
         # Objective differences over frames where SLSQP succeeded (failed points may miss the moment).
@@ -78,31 +95,52 @@ def run(problem: Problem, name: str, repeats: int) -> list[str]:
         failed = int(failed_frames.sum())
         cvx = "n/a (not convex)"
         if crit.convex:
-            cv, t_cvx = timed(lambda crit=crit: solve(problem, crit, "cvxpy", solver="CLARABEL"))
+            cv, c_core, _ = timed(lambda crit=crit: solve(problem, crit, "cvxpy", solver="CLARABEL"))
             dc = frame_objective(cv)[ok] - g[ok]
-            cvx = f"{t_cvx:.3f} s ({t_cvx / t_global:.0f}x); max diff {np.max(np.abs(dc)):.1e}"
+            cvx = f"{c_core:.3f} s ({c_core / g_core:.0f}x); max diff {np.max(np.abs(dc)):.1e}"
         lines.append(
-            f"| {name} | {crit.label} | {t_global * 1e3:.1f} ms | {t_global / problem.n_frames * 1e6:.1f} us | "
-            f"{t_slsqp:.2f} s | {t_slsqp / t_global:.0f}x | "
-            f"{np.sum(diff > 1e-9)} / {ok.sum()} | {np.median(diff):.1e} | {np.percentile(diff, 95):.1e} | "
-            f"{diff.max():.1e} | {diff.min():.1e} | {failed} | "
+            f"| {name} | {crit.label} | {g_core * 1e3:.2f} ms | {g_core / problem.n_frames * 1e6:.2f} us | "
+            f"{s_core:.2f} s | **{s_core / g_core:.0f}x** | {s_total / g_total:.0f}x | "
+            f"{np.sum(diff > 1e-9)} / {ok.sum()} | {np.sum(diff < -1e-9)} | {np.median(diff):.1e} | "
+            f"{np.percentile(diff, 95):.1e} | {diff.max():.1e} | {diff.min():.1e} | {failed} | "
             f"{np.nanmax(ours['certified_gap']):.1e} | {cvx} |")
     return lines
+
+
+def kernel_start_times() -> tuple[float, float]:
+    """Seconds for a new process to import elbowsim and solve one Hill-Langmuir problem: with an empty
+    numba cache (compiling the kernel) and then with that cache filled (loading it)."""
+    code = ("import time; t = time.perf_counter(); "
+            "from elbowsim.criteria import criterion_from_config; from elbowsim.problem import Problem; "
+            "from elbowsim.solvers import solve; import numpy as np; "
+            "p = Problem(np.zeros(1), ('a', 'b'), np.array([[0.03, 0.02]]), np.array([[900.0, 300.0]]), "
+            "np.zeros((1, 2)), np.array([1000.0, 300.0]), np.array([10.0])); "
+            "solve(p, criterion_from_config({'name': 'hill_langmuir', 'k': 3})); "
+            "print(time.perf_counter() - t)")
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        times = [float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
+                                      check=True).stdout) for _ in range(2)]
+    return times[0], times[1]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--random-frames", type=int, default=20000)
-    parser.add_argument("--repeats", type=int, default=5, help="global timing: best of this many runs")
+    parser.add_argument("--repeats", type=int, default=20, help="global timing: best of this many runs")
     args = parser.parse_args()
+    compile_s, load_s = kernel_start_times()
     print(f"python {platform.python_version()} on {platform.machine()}; SLSQP start 0.1, ftol 1e-10, "
           "maxiter 200; cvxpy CLARABEL")
-    print("| frames | criterion | global | global / frame | SLSQP | SLSQP / global | SLSQP worse (>1e-9) | "
-          "median diff | p95 diff | max diff | min diff | SLSQP failed | max certified gap | cvxpy |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    print(f"new process, import + first Hill-Langmuir solve: {compile_s:.1f} s with an empty numba cache "
+          f"(compiles the kernel), {load_s:.2f} s with it filled")
+    print("| frames | criterion | global | global / frame | SLSQP | SLSQP / global | end to end | "
+          "SLSQP worse (>1e-9) | global worse (>1e-9) | median diff | p95 diff | max diff | min diff | "
+          "SLSQP failed | max certified gap | cvxpy |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
     for line in run(default_problem(), "default 201", args.repeats):
         print(line, flush=True)
-    for line in run(random_problem(args.random_frames), f"random {args.random_frames}", 1):
+    for line in run(random_problem(args.random_frames), f"random {args.random_frames}", max(args.repeats // 5, 1)):
         print(line, flush=True)
 
 

@@ -11,9 +11,11 @@ Every frame is: minimise ``sum_i f_i(a_i)`` subject to ``sum_i c_i a_i = b`` and
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from numba import njit
 
 # A muscle whose active capacity is below this fraction of its maximum isometric force cannot help:
 # its activation is reported as 0 and flagged (model.md: never an arbitrary number).
@@ -155,46 +157,63 @@ def solve_power_law(frames: FrameArrays, p: float) -> GlobalSolution:
 # Min-max activation: minimise max_i a_i (a linear program)
 
 
-def _min_level(slope_points: np.ndarray, values: np.ndarray, target: np.ndarray,
-               increasing: bool) -> np.ndarray:
+@njit(cache=True, _nrt=False)  # no allocation: skip reference counting (see solvers_sigmoid)
+def _reach_level(levels: np.ndarray, values: np.ndarray, target: float, increasing: bool) -> float:
     """Smallest t with S(t) >= target (increasing S) or S(t) <= target (decreasing S); S piecewise linear
-    with values at sorted slope_points and constant beyond the last point."""
-    n, k = values.shape
-    hit = values >= target[:, None] if increasing else values <= target[:, None]
-    idx = np.argmax(hit, axis=1)
-    rows = np.arange(n)
-    prev = np.maximum(idx - 1, 0)
-    t0, t1 = slope_points[rows, prev], slope_points[rows, idx]
-    s0, s1 = values[rows, prev], values[rows, idx]
-    denom = s1 - s0
-    frac = np.where((idx > 0) & (denom != 0), (target - s0) / np.where(denom != 0, denom, 1.0), 1.0)
-    t = np.where(idx > 0, t0 + np.clip(frac, 0.0, 1.0) * (t1 - t0), t1)
-    return np.where(hit.any(axis=1), t, np.inf)
+    with values at the sorted levels and constant beyond the last one; inf when none."""
+    for idx in range(levels.size):
+        if (values[idx] >= target) if increasing else (values[idx] <= target):
+            if idx == 0:
+                return levels[0]
+            t0, t1, s0, s1 = levels[idx - 1], levels[idx], values[idx - 1], values[idx]
+            frac = (target - s0) / (s1 - s0) if s1 != s0 else 1.0
+            return t0 + min(max(frac, 0.0), 1.0) * (t1 - t0)
+    return math.inf
+
+
+@njit(cache=True)
+def _min_max_levels(coef: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                    slack: np.ndarray, bound: np.ndarray, level: np.ndarray) -> None:
+    """Per frame, the least largest activation: a proven lower bound (targets relaxed by the slack) and a
+    level that is surely feasible (targets tightened; the largest level for frames on the boundary).
+
+    The largest and smallest moments reachable with every activation capped at t are piecewise linear in
+    t, with kinks at the largest lower bound and the upper bounds above it."""
+    n, m = coef.shape
+    levels = np.empty(m + 1)
+    smax, smin = np.empty(m + 1), np.empty(m + 1)
+    for f in range(n):
+        floor = lower[f, 0]
+        for i in range(1, m):
+            floor = max(floor, lower[f, i])
+        levels[0] = floor
+        for i in range(m):
+            levels[i + 1] = max(upper[f, i], floor)
+        levels.sort()
+        for q in range(m + 1):
+            hi_sum, lo_sum = 0.0, 0.0
+            for i in range(m):
+                c, lo = coef[f, i], lower[f, i]
+                capped = max(min(upper[f, i], levels[q]), lo)
+                hi_sum += c * capped if c > 0 else (c * lo if c < 0 else 0.0)
+                lo_sum += c * capped if c < 0 else (c * lo if c > 0 else 0.0)
+            smax[q], smin[q] = hi_sum, lo_sum
+        b, sl = rhs[f], slack[f]
+        bound[f] = max(floor, max(_reach_level(levels, smax, b - sl, True), _reach_level(levels, smin, b + sl, False)))
+        t_up = _reach_level(levels, smax, b + sl, True)
+        t_down = _reach_level(levels, smin, b - sl, False)
+        top = levels[m]
+        level[f] = max(floor, max(top if math.isinf(t_up) else t_up, top if math.isinf(t_down) else t_down))
 
 
 def solve_min_max(frames: FrameArrays) -> GlobalSolution:
     """Minimise the largest activation; ties broken by the least sum of squared activations."""
     c, lo, hi = frames.coef, frames.lower, frames.upper
-    floor = lo.max(axis=1)
-    # Candidate levels: the largest lower bound and every upper bound above it.
-    levels = np.sort(np.concatenate([floor[:, None], np.maximum(hi, floor[:, None])], axis=1), axis=1)
-    capped = np.minimum(hi[:, None, :], levels[:, :, None])
-    capped = np.maximum(capped, lo[:, None, :])
-    pos, neg = c > 0, c < 0
-    smax = np.sum(np.where(pos[:, None], c[:, None] * capped, np.where(neg[:, None], c[:, None] * lo[:, None], 0)),
-                  axis=2)
-    smin = np.sum(np.where(neg[:, None], c[:, None] * capped, np.where(pos[:, None], c[:, None] * lo[:, None], 0)),
-                  axis=2)
-    slack = 1e-13 * frames.moment_scale()
-    top = levels[:, -1]
-    # A proven lower bound on the optimum (targets relaxed by rounding) and a level that is surely
-    # feasible (targets tightened, capped at the largest level for frames on the boundary).
-    bound = np.maximum(floor, np.maximum(_min_level(levels, smax, frames.rhs - slack, increasing=True),
-                                         _min_level(levels, smin, frames.rhs + slack, increasing=False)))
-    t_up = _min_level(levels, smax, frames.rhs + slack, increasing=True)
-    t_down = _min_level(levels, smin, frames.rhs - slack, increasing=False)
-    level = np.maximum(floor, np.maximum(np.where(np.isinf(t_up), top, t_up),
-                                         np.where(np.isinf(t_down), top, t_down)))
+    n = c.shape[0]
+    bound, level = np.empty(n), np.empty(n)
+    _min_max_levels(np.ascontiguousarray(c, dtype=np.float64), np.ascontiguousarray(frames.rhs, dtype=np.float64),
+                    np.ascontiguousarray(lo, dtype=np.float64), np.ascontiguousarray(hi, dtype=np.float64),
+                    1e-13 * frames.moment_scale(), bound, level)
     capped_frames = FrameArrays(c, frames.rhs, lo, np.minimum(hi, level[:, None]), frames.active_capacity_N,
                                 frames.passive_force_N, frames.max_isometric_force_N, frames.fixed)
     tie_break = solve_power_law(capped_frames, 2.0)

@@ -102,12 +102,29 @@ def _power(y: np.ndarray, e: float, ie: int) -> np.ndarray:
 @functools.lru_cache(maxsize=8)
 def _patterns(m: int) -> np.ndarray:
     """Every pattern with at most one concave-free muscle and at least one responder (patterns with all
-    muscles but one at bounds are polygon vertices, enumerated exactly), in itertools.product order."""
+    muscles but one at bounds are polygon vertices, enumerated exactly): those without a concave-free
+    muscle first, each set in itertools.product order; the last column is the concave-free muscle or -1."""
     out = [codes for codes in itertools.product((_RESP, _LOW, _UP, _FREE), repeat=m)
            if codes.count(_FREE) <= 1 and _RESP in codes]
-    patterns = np.array(out, dtype=np.int64).reshape(-1, m)
+    out.sort(key=lambda codes: _FREE in codes)  # stable: product order within each set
+    patterns = np.array([(*codes, codes.index(_FREE) if _FREE in codes else -1) for codes in out],
+                        dtype=np.int64).reshape(-1, m + 1)
     patterns.setflags(write=False)  # cached: shared by every call
     return patterns
+
+
+@functools.lru_cache(maxsize=32)
+def _phi_table(shape: SigmoidShape, t_lo: float, t_hi: float) -> np.ndarray:
+    """Rows: y on [t_lo, t_hi] (the convex side), g'(y), and per equal step of g' the last cell whose g' is
+    at most the step's start (where phi's search begins). Cached: the corrected form's table depends on the
+    shape only."""
+    table_y = np.linspace(t_lo, t_hi, _PHI_POINTS)
+    table_gp = shape.d1(table_y)
+    steps = np.linspace(table_gp[0], table_gp[-1], _PHI_POINTS)
+    first_cell = np.clip(np.searchsorted(table_gp, steps, side="right") - 1, 0, _PHI_POINTS - 2)
+    tab = np.vstack([table_y, table_gp, first_cell.astype(np.float64)])
+    tab.setflags(write=False)
+    return tab
 
 
 def solve_sigmoid(frames: FrameArrays, shape: SigmoidShape, u: np.ndarray, v: np.ndarray) -> GlobalSolution:
@@ -126,8 +143,7 @@ def solve_sigmoid(frames: FrameArrays, shape: SigmoidShape, u: np.ndarray, v: np
         t_lo, t_hi = 0.0, y_i
     else:
         t_lo, t_hi = y_i, max(float(np.max(y_hi, initial=y_i)), y_i) * 1.01 + 1e-12
-    table_y = np.linspace(t_lo, t_hi, _PHI_POINTS)
-    table_gp = shape.d1(table_y)
+    tab = _phi_table(shape, float(t_lo), float(t_hi))
     ik = shape.integer_k
     activation = np.full((n, m), np.nan)
     gap = np.full(n, np.nan)
@@ -135,16 +151,19 @@ def solve_sigmoid(frames: FrameArrays, shape: SigmoidShape, u: np.ndarray, v: np
                   np.ascontiguousarray(frames.lower), np.ascontiguousarray(frames.upper),
                   np.ascontiguousarray(u, dtype=np.float64), np.ascontiguousarray(v, dtype=np.float64),
                   np.ascontiguousarray(fixed), frames.moment_scale(), _patterns(m),
-                  float(shape.k), ik, bool(shape.decreasing), float(y_i), table_y, table_gp, activation, gap)
+                  float(shape.k), ik, bool(shape.decreasing), float(y_i), tab, activation, gap)
     return GlobalSolution(activation, gap)
 
 
 # ---------------------------------------------------------------------------------------------------------
 # Compiled kernel. Per-muscle working columns of one frame:
 _C, _LO, _HI, _U, _V, _W, _CL, _CH, _KL, _KH, _NCOL = range(11)
+# The helpers never allocate, so they are compiled without numba's reference counting: with it, the atomic
+# count updates on every call that passes an array took about a third of the run time.
+_helper = njit(cache=True, _nrt=False)
 
 
-@njit(cache=True)
+@_helper
 def _ipow(y: float, e: float, ie: int) -> float:
     if ie < 0:
         return y**e
@@ -154,13 +173,13 @@ def _ipow(y: float, e: float, ie: int) -> float:
     return out
 
 
-@njit(cache=True)
+@_helper
 def _g(y: float, k: float, ik: int, dec: bool) -> float:
     z = _ipow(max(y, 0.0), k, ik)
     return 1.0 / (1.0 + z) if dec else z / (1.0 + z)
 
 
-@njit(cache=True)
+@_helper
 def _d1(y: float, k: float, ik: int, dec: bool) -> float:
     y = max(y, 0.0)
     y_km1 = _ipow(y, k - 1.0, ik - 1 if ik >= 1 else -1)
@@ -169,7 +188,7 @@ def _d1(y: float, k: float, ik: int, dec: bool) -> float:
     return -g if dec else g
 
 
-@njit(cache=True)
+@_helper
 def _d12(y: float, k: float, ik: int, dec: bool) -> tuple[float, float]:
     """(g'(y), g''(y)) sharing the powers, for y > 0."""
     y = max(y, 1e-300)
@@ -182,29 +201,37 @@ def _d12(y: float, k: float, ik: int, dec: bool) -> tuple[float, float]:
     return (-g1, -g2) if dec else (g1, g2)
 
 
-@njit(cache=True)
-def _phi(mu: float, ty: np.ndarray, tgp: np.ndarray, k: float, ik: int, dec: bool) -> float:
+@_helper
+def _phi(mu: float, tab: np.ndarray, k: float, ik: int, dec: bool) -> float:
     """y solving g'(y) = mu on the convex side (g' increases there), clamped at its ends: linear
-    interpolation in the table, then two Newton steps kept inside the table cell that holds the root."""
-    last = ty.size - 1
-    if ty[last] <= ty[0]:
-        return ty[0]
-    if mu <= tgp[0]:
-        y = ty[0]
-    elif mu >= tgp[last]:
-        y = ty[last]
+    interpolation in the table (rows y, g'(y) and, per equal step of g', the first cell to search), then
+    two Newton steps kept inside the table cell that holds the root."""
+    last = tab.shape[1] - 1
+    y0, y_end, g0, g_end = tab[0, 0], tab[0, last], tab[1, 0], tab[1, last]
+    if y_end <= y0:
+        return y0
+    if mu <= g0:
+        y = y0
+    elif mu >= g_end:
+        y = y_end
     else:
-        lo, hi = 0, last
+        # The cell with g'[lo] <= mu < g'[hi]: its bucket of g' narrows the search to a cell or two.
+        bucket = min(int((mu - g0) / (g_end - g0) * last), last - 1)
+        lo, hi = int(tab[2, bucket]), min(int(tab[2, bucket + 1]) + 1, last)
+        while lo > 0 and tab[1, lo] > mu:
+            lo -= 1
+        while hi < last and tab[1, hi] <= mu:
+            hi += 1
         while hi - lo > 1:
             mid = (lo + hi) // 2
-            if tgp[mid] <= mu:
+            if tab[1, mid] <= mu:
                 lo = mid
             else:
                 hi = mid
-        y = ty[lo] + (mu - tgp[lo]) * (ty[lo + 1] - ty[lo]) / (tgp[lo + 1] - tgp[lo])
-    dy = (ty[last] - ty[0]) / last
-    cell = min(max(math.floor((y - ty[0]) / dy), 0.0), last - 1.0)
-    y_a = ty[0] + cell * dy
+        y = tab[0, lo] + (mu - tab[1, lo]) * (tab[0, lo + 1] - tab[0, lo]) / (tab[1, lo + 1] - tab[1, lo])
+    dy = (y_end - y0) / last
+    cell = min(max(math.floor((y - y0) / dy), 0.0), last - 1.0)
+    y_a = y0 + cell * dy
     y_b = y_a + dy
     y_a = min(y_a, y)
     y_b = max(y_b, y)
@@ -215,14 +242,14 @@ def _phi(mu: float, ty: np.ndarray, tgp: np.ndarray, k: float, ik: int, dec: boo
     return y
 
 
-@njit(cache=True)
-def _activation(lam: float, codes: np.ndarray, mus: np.ndarray, ty: np.ndarray, tgp: np.ndarray, k: float,
+@_helper
+def _activation(lam: float, codes: np.ndarray, mus: np.ndarray, tab: np.ndarray, k: float,
                 ik: int, dec: bool, out: np.ndarray) -> None:
     """A pattern's activations at multiplier lam (a concave-free muscle is left at its lower bound)."""
     for i in range(codes.size):
         code = codes[i]
         if code == _RESP:
-            y = _phi(lam * mus[i, _W], ty, tgp, k, ik, dec)
+            y = _phi(lam * mus[i, _W], tab, k, ik, dec)
             out[i] = min(max((y - mus[i, _V]) / mus[i, _U], mus[i, _CL]), mus[i, _CH])
         elif code == _UP:
             out[i] = mus[i, _HI]
@@ -230,11 +257,11 @@ def _activation(lam: float, codes: np.ndarray, mus: np.ndarray, ty: np.ndarray, 
             out[i] = mus[i, _LO]
 
 
-@njit(cache=True)
-def _residual(lam: float, codes: np.ndarray, mus: np.ndarray, rhs: float, ty: np.ndarray, tgp: np.ndarray,
+@_helper
+def _residual(lam: float, codes: np.ndarray, mus: np.ndarray, rhs: float, tab: np.ndarray,
               k: float, ik: int, dec: bool, a: np.ndarray) -> tuple[float, float]:
     """(sum c a(lam) - rhs, its slope in lam) of a pattern without a concave-free muscle; a is filled."""
-    _activation(lam, codes, mus, ty, tgp, k, ik, dec, a)
+    _activation(lam, codes, mus, tab, k, ik, dec, a)
     f = -rhs
     slope = 0.0
     for i in range(codes.size):
@@ -247,7 +274,7 @@ def _residual(lam: float, codes: np.ndarray, mus: np.ndarray, rhs: float, ty: np
     return f, slope
 
 
-@njit(cache=True)
+@_helper
 def _polish(a: np.ndarray, mus: np.ndarray, rhs: float, scale: float, slack: int, out: np.ndarray) -> bool:
     """Re-solve the slack muscle from the constraint so that sum c a = rhs holds to rounding; whether the
     result is feasible (slack within its bounds, residual at rounding level)."""
@@ -269,7 +296,7 @@ def _polish(a: np.ndarray, mus: np.ndarray, rhs: float, scale: float, slack: int
     return inside and abs(residual) <= 1e-10 * scale
 
 
-@njit(cache=True)
+@_helper
 def _cost(a: np.ndarray, mus: np.ndarray, k: float, ik: int, dec: bool) -> float:
     total = 0.0
     for i in range(a.size):
@@ -277,7 +304,7 @@ def _cost(a: np.ndarray, mus: np.ndarray, k: float, ik: int, dec: bool) -> float
     return total
 
 
-@njit(cache=True)
+@_helper
 def _lagrangian(a: np.ndarray, lam: float, mus: np.ndarray, rhs: float, skip: int, k: float, ik: int,
                 dec: bool) -> float:
     """sum over muscles (but skip) of g(u a + v) - lam c a, plus lam rhs."""
@@ -288,10 +315,10 @@ def _lagrangian(a: np.ndarray, lam: float, mus: np.ndarray, rhs: float, skip: in
     return total
 
 
-@njit(cache=True)
+@_helper
 def _root_segment(codes: np.ndarray, mus: np.ndarray, rhs: float, lam_lo: float, lam_hi: float, f_lo: float,
-                  f_hi: float, ty: np.ndarray, tgp: np.ndarray, k: float, ik: int, dec: bool, a: np.ndarray,
-                  breaks: np.ndarray, f_breaks: np.ndarray) -> tuple[float, float, float, float]:
+                  f_hi: float, tab: np.ndarray, k: float, ik: int, dec: bool, a: np.ndarray,
+                  breaks: np.ndarray) -> tuple[float, float, float, float]:
     """The segment between consecutive breakpoints (a responder reaching an end of its convex segment)
     that holds the residual's root: between breakpoints the same responders move and it is smooth."""
     nb = 0
@@ -313,31 +340,33 @@ def _root_segment(codes: np.ndarray, mus: np.ndarray, rhs: float, lam_lo: float,
             breaks[j + 1] = breaks[j]
             j -= 1
         breaks[j + 1] = x
-    f_breaks[0] = f_lo
-    f_breaks[nb - 1] = f_hi
-    seg = nb - 1
-    for b in range(1, nb):
-        if b < nb - 1:
-            f_breaks[b] = _residual(breaks[b], codes, mus, rhs, ty, tgp, k, ik, dec, a)[0]
-        if f_breaks[b] >= 0:
-            seg = b
-            break
-    return breaks[seg - 1], breaks[seg], f_breaks[seg - 1], f_breaks[seg]
+    # Bisection over the breakpoints (the residual is nondecreasing): the first one where it is >= 0,
+    # the last one counting as such.
+    lo, hi = 0, nb - 1
+    f_a, f_b = f_lo, f_hi
+    while hi - lo > 1:
+        mid = (lo + hi) // 2
+        f_mid = _residual(breaks[mid], codes, mus, rhs, tab, k, ik, dec, a)[0]
+        if f_mid >= 0:
+            hi, f_b = mid, f_mid
+        else:
+            lo, f_a = mid, f_mid
+    return breaks[lo], breaks[hi], f_a, f_b
 
 
-@njit(cache=True)
+@_helper
 def _to_t(x: float, e: float) -> float:
     return x if e == 1.0 else math.copysign(abs(x) ** (1.0 / e), x)
 
 
-@njit(cache=True)
+@_helper
 def _to_x(t: float, e: float) -> float:
     return t if e == 1.0 else math.copysign(abs(t) ** e, t)
 
 
-@njit(cache=True)
+@_helper
 def _multiplier(codes: np.ndarray, mus: np.ndarray, rhs: float, lo: float, hi: float, f_lo: float, f_hi: float,
-                tol: float, power: float, ty: np.ndarray, tgp: np.ndarray, k: float, ik: int, dec: bool,
+                tol: float, power: float, tab: np.ndarray, k: float, ik: int, dec: bool,
                 a: np.ndarray) -> float:
     """Root of the nondecreasing residual on [lo, hi], stopping at |f| <= tol or a bracket of rounding
     width; a holds the activations at the returned multiplier.
@@ -349,10 +378,10 @@ def _multiplier(codes: np.ndarray, mus: np.ndarray, rhs: float, lo: float, hi: f
     """
     e = power
     if f_lo >= -tol:
-        _activation(lo, codes, mus, ty, tgp, k, ik, dec, a)
+        _activation(lo, codes, mus, tab, k, ik, dec, a)
         return lo
     if f_hi <= tol:
-        _activation(hi, codes, mus, ty, tgp, k, ik, dec, a)
+        _activation(hi, codes, mus, tab, k, ik, dec, a)
         return hi
     floor = 1e-15 * max(abs(lo), abs(hi)) + 1e-300
     a_t, b_t = _to_t(lo, e), _to_t(hi, e)
@@ -362,7 +391,7 @@ def _multiplier(codes: np.ndarray, mus: np.ndarray, rhs: float, lo: float, hi: f
     width = b_t - a_t
     for it in range(100):
         x = min(max(_to_x(t, e), lo), hi)
-        f, slope = _residual(x, codes, mus, rhs, ty, tgp, k, ik, dec, a)
+        f, slope = _residual(x, codes, mus, rhs, tab, k, ik, dec, a)
         if abs(f) <= tol:
             return x
         if e != 1.0:
@@ -393,14 +422,14 @@ def _multiplier(codes: np.ndarray, mus: np.ndarray, rhs: float, lo: float, hi: f
         if x_b - x_a <= 4e-16 * (abs(x_a) + abs(x_b)) + floor:
             break
     x = min(max(_to_x(t, e), lo), hi)
-    _activation(x, codes, mus, ty, tgp, k, ik, dec, a)
+    _activation(x, codes, mus, tab, k, ik, dec, a)
     return x
 
 
-@njit(cache=True)
-def _responder_pattern(codes: np.ndarray, mus: np.ndarray, rhs: float, scale: float, ty: np.ndarray,
-                       tgp: np.ndarray, k: float, ik: int, dec: bool, a: np.ndarray, out: np.ndarray,
-                       breaks: np.ndarray, f_breaks: np.ndarray) -> tuple[float, float]:
+@_helper
+def _responder_pattern(codes: np.ndarray, mus: np.ndarray, rhs: float, scale: float, tab: np.ndarray,
+                       k: float, ik: int, dec: bool, a: np.ndarray, out: np.ndarray,
+                       breaks: np.ndarray) -> tuple[float, float]:
     """A pattern without a concave-free muscle (a convex problem in its responders): (cost of the point
     written to out, or inf; lower bound on the pattern, or inf when it cannot meet the moment)."""
     m = codes.size
@@ -427,11 +456,11 @@ def _responder_pattern(codes: np.ndarray, mus: np.ndarray, rhs: float, scale: fl
     tol = 1e-12 * scale
     if not (f_lo <= tol and f_hi >= -tol):
         return math.inf, math.inf
-    seg_lo, seg_hi, fs_lo, fs_hi = _root_segment(codes, mus, rhs, lam_lo, lam_hi, f_lo, f_hi, ty, tgp, k, ik,
-                                                 dec, a, breaks, f_breaks)
+    seg_lo, seg_hi, fs_lo, fs_hi = _root_segment(codes, mus, rhs, lam_lo, lam_hi, f_lo, f_hi, tab, k, ik,
+                                                 dec, a, breaks)
     # Responders' activations grow about like lam^(1/(k-1)) where g'(y) ~ k y^(k-1) (small y).
     power = max(k - 1.0, 1.0) if not dec else 1.0
-    lam = _multiplier(codes, mus, rhs, seg_lo, seg_hi, fs_lo, fs_hi, tol, power, ty, tgp, k, ik, dec, a)
+    lam = _multiplier(codes, mus, rhs, seg_lo, seg_hi, fs_lo, fs_hi, tol, power, tab, k, ik, dec, a)
     slack, best_c = 0, -1.0
     for i in range(m):
         if (codes[i] == _RESP and mus[i, _C] != 0 and mus[i, _LO] < a[i] < mus[i, _HI]
@@ -442,13 +471,13 @@ def _responder_pattern(codes: np.ndarray, mus: np.ndarray, rhs: float, scale: fl
     return cost, _lagrangian(a, lam, mus, rhs, -1, k, ik, dec)
 
 
-@njit(cache=True)
-def _free_eval(t: float, j: int, codes: np.ndarray, mus: np.ndarray, rhs: float, sgn: float, ty: np.ndarray,
-               tgp: np.ndarray, k: float, ik: int, dec: bool, a: np.ndarray) -> tuple[float, float]:
+@_helper
+def _free_eval(t: float, j: int, codes: np.ndarray, mus: np.ndarray, rhs: float, sgn: float, tab: np.ndarray,
+               k: float, ik: int, dec: bool, a: np.ndarray) -> tuple[float, float]:
     """At activation t of the concave-free muscle j: (sign(c_j) times the residual without j's moment, which
     is nonincreasing in t; the multiplier from j's stationarity); a is filled."""
     lam = mus[j, _U] * _d1(mus[j, _U] * t + mus[j, _V], k, ik, dec) / mus[j, _C]
-    _activation(lam, codes, mus, ty, tgp, k, ik, dec, a)
+    _activation(lam, codes, mus, tab, k, ik, dec, a)
     a[j] = t
     q = -rhs
     for i in range(codes.size):
@@ -457,9 +486,9 @@ def _free_eval(t: float, j: int, codes: np.ndarray, mus: np.ndarray, rhs: float,
     return sgn * q, lam
 
 
-@njit(cache=True)
+@_helper
 def _free_pattern(codes: np.ndarray, j: int, mus: np.ndarray, rhs: float, scale: float, best: float,
-                  ty: np.ndarray, tgp: np.ndarray, k: float, ik: int, dec: bool, a: np.ndarray,
+                  tab: np.ndarray, k: float, ik: int, dec: bool, a: np.ndarray,
                   cand: np.ndarray, out: np.ndarray, stack: np.ndarray) -> tuple[float, float, float]:
     """A pattern with concave-free muscle j, by branch and bound on its activation t.
 
@@ -482,7 +511,7 @@ def _free_pattern(codes: np.ndarray, j: int, mus: np.ndarray, rhs: float, scale:
     q_prev, t_prev = 0.0, t0
     for g in range(_INITIAL_CELLS + 1):
         t = t0 + (t1 - t0) * (g / _INITIAL_CELLS)
-        q = _free_eval(t, j, codes, mus, rhs, sgn, ty, tgp, k, ik, dec, a)[0]
+        q = _free_eval(t, j, codes, mus, rhs, sgn, tab, k, ik, dec, a)[0]
         if g > 0:
             stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3], stack[top, 4] = t_prev, t, q_prev, q, 0.0
             top += 1
@@ -497,7 +526,7 @@ def _free_pattern(codes: np.ndarray, j: int, mus: np.ndarray, rhs: float, scale:
         bracket = ha * hb <= 0 and ha != hb
         frac = ha / (ha - hb) if bracket else 0.5
         tm = ta + min(max(frac, 1.0 / 64), 63.0 / 64) * width
-        qm, lam = _free_eval(tm, j, codes, mus, rhs, sgn, ty, tgp, k, ik, dec, a)
+        qm, lam = _free_eval(tm, j, codes, mus, rhs, sgn, tab, k, ik, dec, a)
         base = _lagrangian(a, lam, mus, rhs, j, k, ik, dec)
         lam_c = lam * c_j
         lb = base + min(_g(u_j * ta + v_j, k, ik, dec) - lam_c * ta, _g(u_j * tb + v_j, k, ik, dec) - lam_c * tb)
@@ -507,7 +536,8 @@ def _free_pattern(codes: np.ndarray, j: int, mus: np.ndarray, rhs: float, scale:
                 cost = _cost(cand, mus, k, ik, dec)
                 if cost < best_cost:
                     best_cost = cost
-                    out[:] = cand
+                    for i in range(cand.size):
+                        out[i] = cand[i]
                 best = min(best, cost)
         tie = TIE_TOLERANCE * (1 + abs(best))
         if lb > best + tie:
@@ -524,8 +554,8 @@ def _free_pattern(codes: np.ndarray, j: int, mus: np.ndarray, rhs: float, scale:
         # The root is usually in the small middle cell, settled at once with the same multiplier.
         half = width / 128
         tl, tr = tm - half, tm + half
-        ql = _free_eval(tl, j, codes, mus, rhs, sgn, ty, tgp, k, ik, dec, a)[0]
-        qr = _free_eval(tr, j, codes, mus, rhs, sgn, ty, tgp, k, ik, dec, a)[0]
+        ql = _free_eval(tl, j, codes, mus, rhs, sgn, tab, k, ik, dec, a)[0]
+        qr = _free_eval(tr, j, codes, mus, rhs, sgn, tab, k, ik, dec, a)[0]
         stack[top, 0], stack[top, 1], stack[top, 2], stack[top, 3], stack[top, 4] = ta, tl, qa, ql, depth + 1
         stack[top + 1, 0], stack[top + 1, 1], stack[top + 1, 2], stack[top + 1, 3] = tr, tb, qr, qb
         stack[top + 1, 4] = depth + 1
@@ -540,7 +570,7 @@ def _free_pattern(codes: np.ndarray, j: int, mus: np.ndarray, rhs: float, scale:
     return best_cost, pattern_lb, best
 
 
-@njit(cache=True)
+@_helper
 def _frame_setup(f: int, coef: np.ndarray, lower: np.ndarray, upper: np.ndarray, u: np.ndarray, v: np.ndarray,
                  fixed: np.ndarray, k: float, ik: int, dec: bool, y_i: float, mus: np.ndarray, valid: np.ndarray,
                  lb_opt: np.ndarray, m_lo: np.ndarray, m_hi: np.ndarray) -> None:
@@ -590,7 +620,7 @@ def _frame_setup(f: int, coef: np.ndarray, lower: np.ndarray, upper: np.ndarray,
 @njit(cache=True)
 def _solve_frames(coef: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper: np.ndarray, u: np.ndarray,
                   v: np.ndarray, fixed: np.ndarray, scale: np.ndarray, patterns: np.ndarray, k: float, ik: int,
-                  dec: bool, y_i: float, ty: np.ndarray, tgp: np.ndarray, activation: np.ndarray,
+                  dec: bool, y_i: float, tab: np.ndarray, activation: np.ndarray,
                   gap: np.ndarray) -> None:
     n, m = coef.shape
     n_pat = patterns.shape[0]
@@ -601,7 +631,8 @@ def _solve_frames(coef: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper: n
     cand_a = np.empty((n_vert + n_pat, m))
     cand_cost = np.empty(n_vert + n_pat)
     a, work, point = np.empty(m), np.empty(m), np.empty(m)
-    breaks, f_breaks = np.empty(2 * m + 2), np.empty(2 * m + 2)
+    breaks = np.empty(2 * m + 2)
+    codes = np.empty(m, dtype=np.int64)
     stack = np.empty((_STACK, 5))
     for f in range(n):
         _frame_setup(f, coef, lower, upper, u, v, fixed, k, ik, dec, y_i, mus, valid, lb_opt, m_lo, m_hi)
@@ -622,46 +653,45 @@ def _solve_frames(coef: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper: n
                         q += 1
                 if _polish(a, mus, b, sc, s, work):
                     cost = _cost(work, mus, k, ik, dec)
-                    cand_a[n_cand] = work
+                    for i in range(m):
+                        cand_a[n_cand, i] = work[i]
                     cand_cost[n_cand] = cost
                     n_cand += 1
                     best = min(best, cost)
                     proven = min(proven, cost)
         # 2. Patterns without, then with, a concave-free muscle (the first set tightens the best cost that
-        #    prunes the second).
+        #    prunes the second). Every pattern needs a responder.
+        any_resp = False
+        for i in range(m):
+            any_resp = any_resp or valid[i, _RESP]
         tol_m = 1e-12 * sc
-        for with_free in (False, True):
-            for p in range(n_pat):
-                codes = patterns[p]
-                j = -1
+        for p in range(n_pat if any_resp else 0):
+            ok = True
+            least, low, high = 0.0, 0.0, 0.0
+            for i in range(m):
+                o = patterns[p, i]
+                if not valid[i, o]:
+                    ok = False
+                    break
+                least += lb_opt[i, o]
+                low += m_lo[i, o]
+                high += m_hi[i, o]
+            if not ok or low > b + tol_m or high < b - tol_m or least > best + TIE_TOLERANCE * (1 + abs(best)):
+                continue
+            for i in range(m):
+                codes[i] = patterns[p, i]
+            j = patterns[p, m]
+            if j < 0:
+                cost, lb = _responder_pattern(codes, mus, b, sc, tab, k, ik, dec, a, point, breaks)
+                best = min(best, cost)
+            else:
+                cost, lb, best = _free_pattern(codes, j, mus, b, sc, best, tab, k, ik, dec, a, work, point, stack)
+            proven = min(proven, lb)
+            if cost < math.inf:
                 for i in range(m):
-                    if codes[i] == _FREE:
-                        j = i
-                if (j >= 0) != with_free:
-                    continue
-                ok = True
-                least, low, high = 0.0, 0.0, 0.0
-                for i in range(m):
-                    o = codes[i]
-                    if not valid[i, o]:
-                        ok = False
-                        break
-                    least += lb_opt[i, o]
-                    low += m_lo[i, o]
-                    high += m_hi[i, o]
-                if not ok or low > b + tol_m or high < b - tol_m or least > best + TIE_TOLERANCE * (1 + abs(best)):
-                    continue
-                if j < 0:
-                    cost, lb = _responder_pattern(codes, mus, b, sc, ty, tgp, k, ik, dec, a, point, breaks, f_breaks)
-                    best = min(best, cost)
-                else:
-                    cost, lb, best = _free_pattern(codes, j, mus, b, sc, best, ty, tgp, k, ik, dec, a, work,
-                                                   point, stack)
-                proven = min(proven, lb)
-                if cost < math.inf:
-                    cand_a[n_cand] = point
-                    cand_cost[n_cand] = cost
-                    n_cand += 1
+                    cand_a[n_cand, i] = point[i]
+                cand_cost[n_cand] = cost
+                n_cand += 1
         # 3. The best candidate; ties within the tolerance go to the least sum of squares, then the first.
         if n_cand == 0 or best == math.inf:
             continue
@@ -674,5 +704,6 @@ def _solve_frames(coef: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper: n
                     sq += cand_a[r, i] * cand_a[r, i]
                 if sq < pick_sq:
                     pick, pick_sq = r, sq
-        activation[f] = cand_a[pick]
+        for i in range(m):
+            activation[f, i] = cand_a[pick, i]
         gap[f] = max(best - min(proven, best), 0.0)
