@@ -5,9 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from elbowsim.criteria import CRITERIA, Criterion, CriterionConfigError, criterion_from_config
+from elbowsim.criteria import CRITERIA, Criterion, CriterionConfigError, SigmoidShape, criterion_from_config
 from elbowsim.solvers_global import FrameArrays
-from elbowsim.solvers_sigmoid import SigmoidShape
 
 
 def one_frame(active: list[float], passive: list[float], f0: list[float]) -> FrameArrays:
@@ -103,6 +102,38 @@ def test_sigmoid_inflection_and_curvature() -> None:
         h = 1e-5
         np.testing.assert_allclose(shape.d1(y), (shape.value(y + h) - shape.value(y - h)) / (2 * h), rtol=1e-8)
         np.testing.assert_allclose(shape.d2(y), (shape.d1(y + h) - shape.d1(y - h)) / (2 * h), rtol=1e-6)
+
+
+@pytest.mark.parametrize(("k", "decreasing"), [(2.0, False), (3.0, False), (4.0, False), (2.5, False),
+                                              (2.0, True), (4.0, True)])
+def test_inverse_slope_on_the_convex_side_matches_root_finding(k: float, decreasing: bool) -> None:
+    # The kernel's phi (table lookup + two Newton steps) against SciPy's brentq on g'(y) = mu, over the
+    # whole convex side (many values near the inflection, where g'' vanishes) and beyond its ends (clamped).
+    from scipy.optimize import brentq
+
+    from elbowsim.solvers_sigmoid import _phi, _phi_table
+
+    shape = SigmoidShape(k, decreasing=decreasing)
+    y_i = shape.inflection
+    lo, hi = (0.0, y_i) if not decreasing else (y_i, 6.0)
+    tab = _phi_table(shape, lo, hi)
+    ik = shape.integer_k
+
+    def slope(y: float) -> float:
+        return float(shape.d1(np.array([y]))[0])
+
+    rng = np.random.default_rng(3)
+    ys = np.concatenate([rng.uniform(lo, hi, 300), y_i + (hi - lo) * 10.0 ** -rng.uniform(2, 8, 100) * (
+        -1 if not decreasing else 1)])
+    for y in ys:
+        mu = slope(y)
+        expected = brentq(lambda t, mu=mu: slope(t) - mu, lo, hi, xtol=1e-15, rtol=1e-15)
+        got = _phi(mu, tab, shape.k, ik, shape.decreasing)
+        # Near the inflection g' is flat, so y is fixed by mu only to about sqrt(rounding).
+        tol = 1e-12 + 1e-7 * float(abs(y - y_i) < 1e-3 * (hi - lo))
+        assert abs(got - expected) <= tol * max(1.0, abs(expected)), (y, got, expected)
+    assert _phi(slope(lo) - 1.0, tab, shape.k, ik, shape.decreasing) == lo
+    assert _phi(slope(hi) + 1.0, tab, shape.k, ik, shape.decreasing) == hi
 
 
 def test_convexity_flags() -> None:

@@ -230,6 +230,33 @@ def test_tie_break_is_deterministic_and_documented() -> None:
     np.testing.assert_allclose(b, [0.25, 0.25, 0.0], atol=1e-12)
 
 
+@pytest.mark.parametrize(("entry", "idle"), [({"name": "hill_langmuir", "k": 3}, 0.0),
+                                             ({"name": "hill_langmuir", "k": 3, "form": "as_printed"}, 1.0),
+                                             ({"name": "hill_langmuir", "k": 1}, 0.0),
+                                             ({"name": "sum_squared_activation"}, 0.0),
+                                             ({"name": "min_max_activation"}, 0.0)])
+def test_frames_without_leverage_or_capacity(entry: dict, idle: float) -> None:
+    # Frame 0: the second muscle has capacity but no moment arm, so its activation only changes the cost:
+    # it sits where its own term is least (0 for an increasing cost, 1 for the printed, decreasing one)
+    # and the first muscle carries the whole moment. Frames 1-2: no muscle has active capacity; the
+    # required moment is the passive one (feasible, every row zero_capacity) or not (infeasible).
+    r = np.array([[0.03, 0.0], [0.03, 0.02], [0.03, 0.02]])
+    active = np.array([[800.0, 600.0], [0.0, 0.0], [0.0, 0.0]])
+    passive = np.array([[0.0, 50.0], [100.0, 40.0], [100.0, 40.0]])
+    moment = np.array([6.0, 0.03 * 100.0 + 0.02 * 40.0, 5.0])
+    prob = Problem(np.arange(3.0), ("loaded", "idle"), r, active, passive, np.array([1000.0, 1000.0]), moment)
+    table = solve(prob, criterion_from_config(entry))
+    a = frame_view(table, prob, "activation")
+    status = frame_view(table, prob, "status")
+    np.testing.assert_allclose(a[0], [6.0 / (0.03 * 800.0), idle], atol=1e-12)
+    assert list(status[0]) == ["optimal", "optimal"]
+    np.testing.assert_array_equal(a[1], [0.0, 0.0])
+    assert list(status[1]) == ["zero_capacity", "zero_capacity"]
+    assert np.all(np.isnan(a[2])) and list(status[2]) == ["infeasible", "infeasible"]
+    gap = frame_view(table, prob, "certified_gap")[:, 0]
+    assert np.all(gap[:2] <= 1e-12)
+
+
 def test_any_number_of_muscles() -> None:
     one = Problem(np.array([0.0, 1.0]), ("biceps",), np.array([[0.04], [0.04]]), np.array([[1000.0], [1000.0]]),
                   np.array([[10.0], [0.0]]), np.array([1059.9]), np.array([2.0, -1.0]))

@@ -10,13 +10,13 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 from scipy.optimize import minimize
 
-from elbowsim.solvers_global import FrameArrays, GlobalSolution, solve_min_max, solve_power_law
-from elbowsim.solvers_sigmoid import SigmoidShape, solve_sigmoid
+from elbowsim.solvers_global import FrameArrays, GlobalSolution, solve_power_law
 
 CRITERIA: dict[str, type[Criterion]] = {}
 
@@ -191,6 +191,55 @@ class SumSquaredActivation(ActivationPower):
         return "sum_squared_activation"
 
 
+@dataclass(frozen=True)
+class SigmoidShape:
+    """g(y) = y^k / (1 + y^k) (increasing, convex below the inflection) or its mirror 1 / (1 + y^k)
+    (decreasing, concave below the inflection), for y >= 0 and k >= 1."""
+
+    k: float
+    decreasing: bool
+
+    @property
+    def inflection(self) -> float:
+        return ((self.k - 1.0) / (self.k + 1.0)) ** (1.0 / self.k) if self.k > 1 else 0.0
+
+    @property
+    def convex_below(self) -> bool:
+        return not self.decreasing
+
+    @property
+    def integer_k(self) -> int:
+        """k when it is an integer 0..8 (powers by multiplication, several times faster), else -1."""
+        return int(self.k) if float(self.k).is_integer() and 0 <= self.k <= 8 else -1
+
+    def value(self, y: np.ndarray) -> np.ndarray:
+        z = _power(np.maximum(y, 0.0), self.k, self.integer_k)
+        return 1.0 / (1.0 + z) if self.decreasing else z / (1.0 + z)
+
+    def d1(self, y: np.ndarray) -> np.ndarray:
+        y = np.maximum(y, 0.0)
+        y_km1 = _power(y, self.k - 1.0, self.integer_k - 1 if self.integer_k >= 1 else -1)
+        g = self.k * y_km1 / (1.0 + y_km1 * y) ** 2
+        return -g if self.decreasing else g
+
+    def d2(self, y: np.ndarray) -> np.ndarray:
+        y = np.maximum(y, 1e-300)
+        y_km2 = _power(y, self.k - 2.0, self.integer_k - 2 if self.integer_k >= 2 else -1)
+        z = y_km2 * y * y
+        g = self.k * y_km2 * ((self.k - 1.0) - (self.k + 1.0) * z) / (1.0 + z) ** 3
+        return -g if self.decreasing else g
+
+
+def _power(y: np.ndarray, e: float, ie: int) -> np.ndarray:
+    if ie < 0:
+        return y**e
+    out = np.ones_like(y)
+    for _ in range(ie):
+        out = out * y
+    return out
+
+
+
 @register_criterion
 class HillLangmuir(Criterion):
     """Paper J2 with Hill coefficient k on the normalised force x = F / F0 (total) or A a / F0 (active).
@@ -258,6 +307,8 @@ class HillLangmuir(Criterion):
         return u * self.shape.d1(u * activation + v)
 
     def solve_global(self, frames: FrameArrays) -> GlobalSolution:
+        from elbowsim.solvers_sigmoid import solve_sigmoid  # compiled (numba): imported on first solve
+
         u, v = self.scaled_force(frames)
         return solve_sigmoid(frames, self.shape, u, v)
 
@@ -295,6 +346,8 @@ class MinMaxActivation(Criterion):
         raise NotImplementedError("min_max_activation is not differentiable; SLSQP uses its epigraph form")
 
     def solve_global(self, frames: FrameArrays) -> GlobalSolution:
+        from elbowsim.solvers_min_max import solve_min_max  # compiled (numba): imported on first solve
+
         return solve_min_max(frames)
 
     def cvxpy_objective(self, variable: Any, frames: FrameArrays) -> Any:

@@ -1,8 +1,8 @@
 """Solve a static-optimisation Problem with a criterion and tabulate the activations.
 
-Methods: ``global`` (certified global optimum, vectorised; see solvers_global), ``cvxpy`` (every frame of a
-convex criterion as one cvxpy problem with a named solver) and ``slsqp`` (SciPy SLSQP per frame from a
-fixed start: the paper's replica, local). Status values per row:
+Methods: ``global`` (certified global optimum; see solvers_global, solvers_min_max, solvers_sigmoid),
+``cvxpy`` (every frame of a convex criterion as one cvxpy problem with a named solver) and ``slsqp``
+(SciPy SLSQP per frame from a fixed start: the paper's replica, local). Status values per row:
 
 * ``optimal``: global (certified) or cvxpy (solver reported optimal);
 * ``optimal_inaccurate``: cvxpy reported an inaccurate optimum; other cvxpy statuses: ``cvxpy_<status>``;

@@ -31,11 +31,11 @@ from __future__ import annotations
 import functools
 import itertools
 import math
-from dataclasses import dataclass
 
 import numpy as np
 from numba import njit
 
+from elbowsim.criteria import SigmoidShape
 from elbowsim.solvers_global import TIE_TOLERANCE, FrameArrays, GlobalSolution
 
 # Option codes for one muscle in a KKT pattern.
@@ -47,56 +47,10 @@ _INITIAL_CELLS = 4
 _GAP_TOL = 1e-11
 _MAX_LEVELS = 60
 _STACK = 512
-# Points of the table that starts the convex-side inverse phi (then two Newton steps inside its cell).
+# Points of the table that starts the convex-side inverse phi (then Newton steps inside its cell: two,
+# or up to _PHI_MAX_STEPS where g'' nearly vanishes).
 _PHI_POINTS = 4097
-
-
-@dataclass(frozen=True)
-class SigmoidShape:
-    """g(y) = y^k / (1 + y^k) (increasing, convex below the inflection) or its mirror 1 / (1 + y^k)
-    (decreasing, concave below the inflection), for y >= 0 and k >= 1."""
-
-    k: float
-    decreasing: bool
-
-    @property
-    def inflection(self) -> float:
-        return ((self.k - 1.0) / (self.k + 1.0)) ** (1.0 / self.k) if self.k > 1 else 0.0
-
-    @property
-    def convex_below(self) -> bool:
-        return not self.decreasing
-
-    @property
-    def integer_k(self) -> int:
-        """k when it is an integer 0..8 (powers by multiplication, several times faster), else -1."""
-        return int(self.k) if float(self.k).is_integer() and 0 <= self.k <= 8 else -1
-
-    def value(self, y: np.ndarray) -> np.ndarray:
-        z = _power(np.maximum(y, 0.0), self.k, self.integer_k)
-        return 1.0 / (1.0 + z) if self.decreasing else z / (1.0 + z)
-
-    def d1(self, y: np.ndarray) -> np.ndarray:
-        y = np.maximum(y, 0.0)
-        y_km1 = _power(y, self.k - 1.0, self.integer_k - 1 if self.integer_k >= 1 else -1)
-        g = self.k * y_km1 / (1.0 + y_km1 * y) ** 2
-        return -g if self.decreasing else g
-
-    def d2(self, y: np.ndarray) -> np.ndarray:
-        y = np.maximum(y, 1e-300)
-        y_km2 = _power(y, self.k - 2.0, self.integer_k - 2 if self.integer_k >= 2 else -1)
-        z = y_km2 * y * y
-        g = self.k * y_km2 * ((self.k - 1.0) - (self.k + 1.0) * z) / (1.0 + z) ** 3
-        return -g if self.decreasing else g
-
-
-def _power(y: np.ndarray, e: float, ie: int) -> np.ndarray:
-    if ie < 0:
-        return y**e
-    out = np.ones_like(y)
-    for _ in range(ie):
-        out = out * y
-    return out
+_PHI_MAX_STEPS = 60
 
 
 @functools.lru_cache(maxsize=8)
@@ -205,7 +159,7 @@ def _d12(y: float, k: float, ik: int, dec: bool) -> tuple[float, float]:
 def _phi(mu: float, tab: np.ndarray, k: float, ik: int, dec: bool) -> float:
     """y solving g'(y) = mu on the convex side (g' increases there), clamped at its ends: linear
     interpolation in the table (rows y, g'(y) and, per equal step of g', the first cell to search), then
-    two Newton steps kept inside the table cell that holds the root."""
+    Newton steps kept inside the table cell that holds the root."""
     last = tab.shape[1] - 1
     y0, y_end, g0, g_end = tab[0, 0], tab[0, last], tab[1, 0], tab[1, last]
     if y_end <= y0:
@@ -235,10 +189,16 @@ def _phi(mu: float, tab: np.ndarray, k: float, ik: int, dec: bool) -> float:
     y_b = y_a + dy
     y_a = min(y_a, y)
     y_b = max(y_b, y)
-    for _ in range(2):
+    # Two steps reach rounding level from the table's start except where g'' nearly vanishes (next to the
+    # inflection, or next to 0 for non-integer k): there Newton converges slowly and keeps going.
+    for it in range(_PHI_MAX_STEPS):
         g1, curv = _d12(y, k, ik, dec)
         step = (g1 - mu) / curv if curv > 0 else 0.0
-        y = min(max(y - step, y_a), y_b)
+        y_next = min(max(y - step, y_a), y_b)
+        moved = abs(y_next - y)
+        y = y_next
+        if it >= 1 and moved <= 1e-9 * dy:
+            break
     return y
 
 
