@@ -14,7 +14,6 @@ from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
-from scipy.optimize import minimize
 
 from elbowsim.solvers_global import FrameArrays, GlobalSolution, solve_power_law
 
@@ -119,6 +118,8 @@ class Criterion(ABC):
         def fun(a: np.ndarray) -> tuple[float, np.ndarray]:
             row = a[None, :]
             return float(self.objective(row, frame)[0]), self.gradient(row, frame)[0]
+
+        from scipy.optimize import minimize  # 0.25 s: not when only reading a configuration
 
         res = minimize(fun, start, jac=True, method="SLSQP",
                        bounds=list(zip(frame.lower[0], frame.upper[0], strict=True)),
@@ -364,6 +365,8 @@ class MinMaxActivation(Criterion):
         grad_t = np.zeros(m + 1)
         grad_t[-1] = 1.0
         ineq_jac = np.hstack([-np.eye(m), np.ones((m, 1))])
+        from scipy.optimize import minimize
+
         res = minimize(lambda z: (z[-1], grad_t), z0, jac=True, method="SLSQP",
                        bounds=[*zip(frame.lower[0], frame.upper[0], strict=True), (0.0, None)],
                        constraints=[{"type": "eq", "fun": lambda z: c @ z[:m] - frame.rhs[0],

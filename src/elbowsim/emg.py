@@ -14,7 +14,9 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from scipy import signal
+
+# SciPy's signal module is imported where a filter is designed or run (0.4 s): Snakemake imports this
+# module to validate the configuration on every run, including a no-op rerun.
 
 RMS_EDGES = ("shortened", "nan", "reflect")
 MVC_METHODS = ("peak", "plateau")
@@ -207,6 +209,8 @@ def _bandpass_sos_design(fs: float, low_hz: float, high_hz: float, order_per_pas
     Shared between calls: only ``bandpass`` uses it directly (SciPy does not write to it); everyone
     else gets a copy from ``bandpass_sos``. (Not flagged read-only: SciPy's Cython filter refuses that.)
     """
+    from scipy import signal
+
     return signal.butter(order_per_pass, [low_hz, high_hz], btype="bandpass", fs=fs, output="sos")
 
 
@@ -236,6 +240,8 @@ def notch(x: np.ndarray, fs: float, mains_hz: float, quality_factor: float, harm
     freqs = notch_frequencies(fs, mains_hz, harmonics)
     if not freqs:
         raise ValueError(f"no mains frequency below Nyquist ({fs / 2:g} Hz) for mains {mains_hz:g} Hz")
+    from scipy import signal
+
     out = x
     for f in freqs:
         b, a = signal.iirnotch(f, quality_factor, fs=fs)
@@ -433,6 +439,8 @@ def _window_sums(a: np.ndarray, w: int) -> np.ndarray:
 
 
 def _sosfiltfilt(sos: np.ndarray, x: np.ndarray, what: str) -> np.ndarray:
+    from scipy import signal
+
     try:
         return signal.sosfiltfilt(sos, x, axis=-1)
     except ValueError as error:
