@@ -21,8 +21,6 @@ import numpy as np
 # A muscle whose active capacity is below this fraction of its maximum isometric force cannot help:
 # its activation is reported as 0 and flagged (model.md: never an arbitrary number).
 ZERO_CAPACITY_FRACTION = 1e-9
-# Candidates whose costs differ by less than this (relative) are treated as ties.
-TIE_TOLERANCE = 1e-12
 # Frames whose right-hand side lies within this (relative) distance outside the reachable moment range
 # are treated as feasible (rounding); anything further is infeasible.
 FEASIBILITY_TOLERANCE = 1e-12

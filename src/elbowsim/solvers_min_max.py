@@ -58,10 +58,13 @@ def _min_max_levels(coef: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper:
                 lo_sum += c * capped if c < 0 else (c * lo if c > 0 else 0.0)
             smax[q], smin[q] = hi_sum, lo_sum
         b, sl = rhs[f], slack[f]
-        bound[f] = max(floor, max(_reach_level(levels, smax, b - sl, True), _reach_level(levels, smin, b + sl, False)))
+        top = levels[m]
+        # A frame accepted as feasible within rounding may miss even the relaxed target: then only the
+        # top level (every muscle at its upper bound) can hold its optimum, which bounds it.
+        bound[f] = min(top, max(floor, max(_reach_level(levels, smax, b - sl, True),
+                                           _reach_level(levels, smin, b + sl, False))))
         t_up = _reach_level(levels, smax, b + sl, True)
         t_down = _reach_level(levels, smin, b - sl, False)
-        top = levels[m]
         level[f] = max(floor, max(top if math.isinf(t_up) else t_up, top if math.isinf(t_down) else t_down))
 
 

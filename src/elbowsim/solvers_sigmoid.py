@@ -36,8 +36,12 @@ import numpy as np
 from numba import njit
 
 from elbowsim.criteria import SigmoidShape
-from elbowsim.solvers_global import TIE_TOLERANCE, FrameArrays, GlobalSolution
+from elbowsim.solvers_global import FrameArrays, GlobalSolution
 
+# Candidates whose costs differ by less than TIE_TOLERANCE (1 + |best cost|) are ties. Defined here, with
+# every other constant the kernel reads: numba compiles globals in as constants and its cache checks only
+# this file, so a constant imported from elsewhere could go stale in a filled cache.
+TIE_TOLERANCE = 1e-12
 # Option codes for one muscle in a KKT pattern.
 _RESP, _LOW, _UP, _FREE = 0, 1, 2, 3
 # Branch and bound on the concave-free muscle: initial cells, the gap at which a cell is settled, the
@@ -84,7 +88,7 @@ def _phi_table(shape: SigmoidShape, t_lo: float, t_hi: float) -> np.ndarray:
 def solve_sigmoid(frames: FrameArrays, shape: SigmoidShape, u: np.ndarray, v: np.ndarray) -> GlobalSolution:
     """Certified global minimiser of sum g(u a + v) on every (feasible) frame.
 
-    Ties between candidates within TIE_TOLERANCE (relative) of the best cost go to the least sum of squared
+    Ties between candidates within TIE_TOLERANCE (1 + |best|) of the best cost go to the least sum of squared
     activations, then to the first in enumeration order (vertices, patterns without, patterns with a
     concave-free muscle). Frames where nothing meets the moment get NaN activations.
     """
@@ -162,6 +166,8 @@ def _phi(mu: float, tab: np.ndarray, k: float, ik: int, dec: bool) -> float:
     Newton steps kept inside the table cell that holds the root."""
     last = tab.shape[1] - 1
     y0, y_end, g0, g_end = tab[0, 0], tab[0, last], tab[1, 0], tab[1, last]
+    if mu != mu:
+        return math.nan  # never reached (frames with NaN are refused before), but no table index from NaN
     if y_end <= y0:
         return y0
     if mu <= g0:
