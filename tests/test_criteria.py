@@ -107,7 +107,7 @@ def test_sigmoid_inflection_and_curvature() -> None:
 @pytest.mark.parametrize(("k", "decreasing"), [(2.0, False), (3.0, False), (4.0, False), (2.5, False),
                                               (2.0, True), (4.0, True)])
 def test_inverse_slope_on_the_convex_side_matches_root_finding(k: float, decreasing: bool) -> None:
-    # The kernel's phi (table lookup + two Newton steps) against SciPy's brentq on g'(y) = mu, over the
+    # The kernel's phi (table lookup + Newton steps) against SciPy's brentq on g'(y) = mu, over the
     # whole convex side (many values near the inflection, where g'' vanishes) and beyond its ends (clamped).
     from scipy.optimize import brentq
 

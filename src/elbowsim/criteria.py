@@ -240,7 +240,6 @@ def _power(y: np.ndarray, e: float, ie: int) -> np.ndarray:
     return out
 
 
-
 @register_criterion
 class HillLangmuir(Criterion):
     """Paper J2 with Hill coefficient k on the normalised force x = F / F0 (total) or A a / F0 (active).

@@ -34,10 +34,7 @@ def _reach_level(levels: np.ndarray, values: np.ndarray, target: float, increasi
 def _min_max_levels(coef: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper: np.ndarray,
                     slack: np.ndarray, bound: np.ndarray, level: np.ndarray) -> None:
     """Per frame, the least largest activation: a proven lower bound (targets relaxed by the slack) and a
-    level that is surely feasible (targets tightened; the largest level for frames on the boundary).
-
-    The largest and smallest moments reachable with every activation capped at t are piecewise linear in
-    t, with kinks at the largest lower bound and the upper bounds above it."""
+    level that is surely feasible (targets tightened; the largest level for frames on the boundary)."""
     n, m = coef.shape
     levels = np.empty(m + 1)
     smax, smin = np.empty(m + 1), np.empty(m + 1)
