@@ -7,7 +7,7 @@ from pathlib import Path
 from snakemake.exceptions import WorkflowError
 from snakemake.utils import min_version, validate
 
-from elbowsim.config_validation import ConfigError, validate_config
+from elbowsim.config import ConfigError, validate_config
 
 min_version("9.0")
 

@@ -28,10 +28,10 @@ import pandas as pd
 
 REPO = Path(__file__).resolve().parents[1]
 try:
-    from elbowsim.shimmer import read_export
+    from elbowsim.io.shimmer import read_export
 except ImportError:  # not installed in this interpreter: use the source tree
     sys.path.insert(0, str(REPO / "src"))
-    from elbowsim.shimmer import read_export
+    from elbowsim.io.shimmer import read_export
 
 RATE_HZ = 256.0
 CHANNELS = ("EMG_CH1_24BIT", "EMG_CH2_24BIT", "ECG_LL-RA_24BIT", "ECG_LA-RA_24BIT")
@@ -72,9 +72,9 @@ def best_times(cases: list[tuple[str, Callable[[], object]]], repeats: int) -> d
 
 
 def emg_settings() -> tuple[object, object] | None:
-    """elbowsim.emg and its settings from the project's config (demo cohort, at 256 Hz)."""
+    """elbowsim.emg.chain and its settings from the project's config (demo cohort, at 256 Hz)."""
     try:
-        emg = importlib.import_module("elbowsim.emg")
+        emg = importlib.import_module("elbowsim.emg.chain")
         import yaml
     except ImportError:
         return None
@@ -86,12 +86,12 @@ def emg_settings() -> tuple[object, object] | None:
 
 
 def envelope_chain() -> tuple[str, Callable[[np.ndarray, float], object]] | None:
-    """The EMG envelope chain of elbowsim.emg with the project's config (demo cohort, 256 Hz)."""
+    """The EMG envelope chain of elbowsim.emg.chain with the project's config (demo cohort, 256 Hz)."""
     found = emg_settings()
     if found is None:
         return None
     emg, settings = found
-    return "elbowsim.emg.envelope", lambda x, fs: emg.envelope(x, fs, settings)
+    return "elbowsim.emg.chain.envelope", lambda x, fs: emg.envelope(x, fs, settings)
 
 
 def stage_times(path: Path, repeats: int) -> list[tuple[str, float]] | None:
@@ -183,7 +183,7 @@ def main() -> None:
                 verdict = "met" if ratio <= 1.5 else "NOT met"
                 print(f"target: {label} <= 1.50 x {base_label}: {ratio:.2f} -> {verdict}")
         if found is None:
-            print("elbowsim.emg provides no envelope chain yet: processing not timed")
+            print("elbowsim.emg.chain provides no envelope chain yet: processing not timed")
         elif not args.no_stages:
             stages = stage_times(path, args.repeats)
             if stages is not None:

@@ -24,9 +24,9 @@ import numpy as np
 import pandas as pd
 import yaml
 
-from elbowsim.criteria import criterion_from_config
-from elbowsim.problem import Problem
-from elbowsim.solvers import solve
+from elbowsim.optimise.criteria import criterion_from_config
+from elbowsim.optimise.problem import Problem
+from elbowsim.optimise.solve import solve
 
 CRITERIA = [{"name": "sum_squared_activation"}, *({"name": "hill_langmuir", "k": k} for k in range(1, 5)),
             {"name": "activation_power", "p": 3}, {"name": "min_max_activation"}]
@@ -34,7 +34,8 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def default_problem() -> Problem:
-    from elbowsim.model import ModelSettings, compute_frames
+    from elbowsim.model.frames import compute_frames
+    from elbowsim.model.settings import ModelSettings
 
     config = yaml.safe_load((ROOT / "config" / "config.yaml").read_text())
     frames = compute_frames(ModelSettings.from_config(config["model"]), 72.0, 1.792)
@@ -111,8 +112,8 @@ def kernel_start_times() -> tuple[float, float]:
     """Seconds for a new process to import elbowsim and solve one Hill-Langmuir problem: with an empty
     numba cache (compiling the kernel) and then with that cache filled (loading it)."""
     code = ("import time; t = time.perf_counter(); "
-            "from elbowsim.criteria import criterion_from_config; from elbowsim.problem import Problem; "
-            "from elbowsim.solvers import solve; import numpy as np; "
+            "from elbowsim.optimise.criteria import criterion_from_config; from elbowsim.optimise.problem import Problem; "
+            "from elbowsim.optimise.solve import solve; import numpy as np; "
             "p = Problem(np.zeros(1), ('a', 'b'), np.array([[0.03, 0.02]]), np.array([[900.0, 300.0]]), "
             "np.zeros((1, 2)), np.array([1000.0, 300.0]), np.array([10.0])); "
             "solve(p, criterion_from_config({'name': 'hill_langmuir', 'k': 3})); "

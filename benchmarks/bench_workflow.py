@@ -50,7 +50,7 @@ def rule_table(bench_dir: Path) -> pd.DataFrame:
 
 
 def large_cohort(work: Path, n: int) -> str:
-    from elbowsim.demo import DemoDesign, simulate_cohort
+    from elbowsim.synthetic.demo import DemoDesign, simulate_cohort
 
     config = yaml.safe_load((work / "config/config.yaml").read_text())
     block = dict(config["cohorts"]["demo"])

@@ -37,10 +37,10 @@ import numpy as np
 import pandas as pd
 from IPython.display import HTML, Image, display
 
-from elbowsim import plotting
-from elbowsim.criteria import criterion_from_config
-from elbowsim.notebook_runner import file_checksums, software_versions
-from elbowsim.report_content import certification_summary, ground_truth_recovery, methods_html, provenance_html
+from elbowsim.report import plotting
+from elbowsim.optimise.criteria import criterion_from_config
+from elbowsim.report.notebook import file_checksums, software_versions
+from elbowsim.report.content import certification_summary, ground_truth_recovery, methods_html, provenance_html
 
 plotting.apply_style()
 pd.set_option("display.precision", 4)

@@ -2,15 +2,15 @@
 
 import pandas as pd
 
-from elbowsim.comparison import (
+from elbowsim.compare.comparison import (
     claims_by_solver,
     comparison_metrics,
     criteria_tests,
     paper_claims,
     solver_comparison,
 )
+from elbowsim.io.tables import read_table, write_table
 from elbowsim.runlog import log_to
-from elbowsim.tables import read_table, write_table
 
 snakemake = globals()["snakemake"]
 log = log_to(snakemake.log[0])

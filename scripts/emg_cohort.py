@@ -4,11 +4,11 @@ from pathlib import Path
 
 import pandas as pd
 
-from elbowsim.cohort import concat_usable, exclusions_table, qc_summary, read_status
-from elbowsim.emg_tables import cohort_summary
+from elbowsim.emg.cohort import concat_usable, exclusions_table, qc_summary, read_status
+from elbowsim.emg.participant import cohort_summary
+from elbowsim.io.sheets import read_participants
+from elbowsim.io.tables import read_table, write_table
 from elbowsim.runlog import log_to
-from elbowsim.sheets import read_participants
-from elbowsim.tables import read_table, write_table
 
 snakemake = globals()["snakemake"]
 log = log_to(snakemake.log[0])

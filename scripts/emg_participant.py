@@ -4,11 +4,11 @@ from pathlib import Path
 
 import numpy as np
 
-from elbowsim.cohort import TABLE_NAMES, process_participant_outcome, write_status
-from elbowsim.emg import EmgSettings
+from elbowsim.emg.cohort import TABLE_NAMES, process_participant_outcome, write_status
+from elbowsim.emg.settings import EmgSettings
+from elbowsim.io.sheets import read_trials
+from elbowsim.io.tables import write_table
 from elbowsim.runlog import log_to
-from elbowsim.sheets import read_trials
-from elbowsim.tables import write_table
 
 snakemake = globals()["snakemake"]
 log = log_to(snakemake.log[0])

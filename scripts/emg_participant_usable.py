@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from elbowsim.cohort import read_status
+from elbowsim.emg.cohort import read_status
 from elbowsim.runlog import log_to
 
 snakemake = globals()["snakemake"]

@@ -2,10 +2,11 @@
 
 import json
 
-from elbowsim.model import ModelSettings, compute_frames
+from elbowsim.io.sheets import read_participants
+from elbowsim.io.tables import write_table
+from elbowsim.model.frames import compute_frames
+from elbowsim.model.settings import ModelSettings
 from elbowsim.runlog import log_to
-from elbowsim.sheets import read_participants
-from elbowsim.tables import write_table
 
 snakemake = globals()["snakemake"]
 log = log_to(snakemake.log[0])

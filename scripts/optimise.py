@@ -2,11 +2,11 @@
 
 import json
 
-from elbowsim.criteria import criterion_from_config
-from elbowsim.problem import Problem
+from elbowsim.io.tables import read_table, write_table
+from elbowsim.optimise.criteria import criterion_from_config
+from elbowsim.optimise.problem import Problem
+from elbowsim.optimise.solve import solve_all
 from elbowsim.runlog import log_to
-from elbowsim.solvers import solve_all
-from elbowsim.tables import read_table, write_table
 
 snakemake = globals()["snakemake"]
 log = log_to(snakemake.log[0])

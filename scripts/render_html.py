@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from elbowsim.notebook_runner import render_html
+from elbowsim.report.notebook import render_html
 from elbowsim.runlog import log_to
 
 snakemake = globals()["snakemake"]

@@ -2,7 +2,7 @@
 
 from pathlib import Path
 
-from elbowsim.notebook_runner import execute_notebook
+from elbowsim.report.notebook import execute_notebook
 from elbowsim.runlog import log_to
 
 snakemake = globals()["snakemake"]

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from shared_fixtures import REAL, needs_real
 
 from elbowsim import cli
+from tests.shared_fixtures import REAL, needs_real
 
 EMG_UNCAL = "pyshimmer_exg-emg24bit_uncalibrated_consensys.csv"
 RESAVED = "SampleGSRPPG_Session1_Shimmer_B640_Calibrated_SD.spreadsheet-resaved.csv"

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from elbowsim.config_validation import ConfigError, validate_config
+from elbowsim.config import ConfigError, validate_config
 
 ROOT = Path(__file__).resolve().parents[1]
 

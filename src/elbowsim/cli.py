@@ -139,7 +139,7 @@ def format_report(report: dict[str, Any]) -> str:
 
 
 def _run_inspect(args: argparse.Namespace) -> int:
-    from elbowsim.shimmer import describe
+    from elbowsim.io.shimmer import describe
 
     reports = [
         describe(f, gain=args.gain, required_channels=tuple(args.require), expected_rate_hz=args.rate)
@@ -163,7 +163,7 @@ def _register_builtin_subcommands() -> None:
         )
     # elbowsim simulate-demo (owned by src/elbowsim/demo.py)
     if "simulate-demo" not in SUBCOMMANDS:
-        from elbowsim import demo
+        from elbowsim.synthetic import demo
 
         add_subcommand(
             "simulate-demo",

@@ -1,7 +1,7 @@
 # Sheets, wildcard constraints and input functions. No rules here.
 from pathlib import Path
 
-from elbowsim.sheets import SheetError, read_participants, read_trials
+from elbowsim.io.sheets import SheetError, read_participants, read_trials
 
 wildcard_constraints:
     cohort=r"[A-Za-z0-9_-]+",

@@ -1,0 +1,1 @@
+"""Predictions against EMG: metrics, statistics, the paper's claims, the solver check."""

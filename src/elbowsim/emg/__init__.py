@@ -1,0 +1,1 @@
+"""From Shimmer recordings to MVC-normalised EMG envelopes per cycle and participant."""

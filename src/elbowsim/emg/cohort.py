@@ -1,0 +1,94 @@
+"""Per-participant outcomes and cohort aggregates of the EMG stage.
+
+A participant whose data cannot be used is not dropped silently: its outcome records why, the cohort
+aggregates leave it out and list it in the exclusions table, and the workflow's check job fails naming it.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from elbowsim.io.recording import ShimmerFormatError
+
+log = logging.getLogger(__name__)
+
+TABLE_NAMES = ("envelopes", "cycles", "summary", "mvc", "qc")
+
+
+@dataclass
+class ParticipantOutcome:
+    participant: str
+    usable: bool
+    tables: dict[str, pd.DataFrame]
+    reason: str = ""
+    warnings: list[str] = field(default_factory=list)
+
+    def status(self) -> dict[str, object]:
+        return {"participant": self.participant, "usable": self.usable, "reason": self.reason,
+                "warnings": self.warnings}
+
+
+def process_participant_outcome(participant: str, trials: pd.DataFrame, raw_dir: Path, settings: object,
+                                model_time_s: np.ndarray) -> ParticipantOutcome:
+    """Run the EMG stage for one participant; data errors become an 'unusable' outcome with the reason."""
+    import warnings as warnings_module
+
+    from elbowsim.emg.participant import TABLE_COLUMNS, process_participant
+
+    with warnings_module.catch_warnings(record=True) as caught:
+        warnings_module.simplefilter("always")
+        try:
+            tables = process_participant(participant, trials, raw_dir, settings, model_time_s)
+        except (ShimmerFormatError, ValueError, KeyError) as error:
+            log.error("participant %s is unusable: %s", participant, error)
+            empty = {name: pd.DataFrame(columns=list(TABLE_COLUMNS[name])) for name in TABLE_NAMES}
+            return ParticipantOutcome(participant, False, empty, reason=str(error),
+                                      warnings=[str(w.message) for w in caught])
+    messages = [str(w.message) for w in caught]
+    for message in messages:
+        log.warning("participant %s: %s", participant, message)
+    return ParticipantOutcome(participant, True, tables, warnings=messages)
+
+
+def read_status(path: Path) -> dict[str, object]:
+    with open(path) as fh:
+        return json.load(fh)
+
+
+def write_status(outcome: ParticipantOutcome, path: Path) -> None:
+    with open(path, "w") as fh:
+        json.dump(outcome.status(), fh, indent=2, sort_keys=True)
+
+
+def exclusions_table(statuses: list[dict[str, object]], participants_sheet: pd.DataFrame,
+                     processed: list[str]) -> pd.DataFrame:
+    """Who is left out of the cohort results and why (unusable data, or no trials in the sheet)."""
+    rows = [{"participant": s["participant"], "reason": s["reason"]} for s in statuses if not s["usable"]]
+    for pid in participants_sheet["participant"]:
+        if pid not in processed:
+            rows.append({"participant": pid, "reason": "no trials listed in the trials sheet"})
+    return pd.DataFrame(rows, columns=["participant", "reason"]).sort_values("participant", kind="stable")
+
+
+def concat_usable(tables: list[pd.DataFrame], statuses: list[dict[str, object]]) -> pd.DataFrame:
+    """Concatenate the per-participant tables of the usable participants, in participant order."""
+    kept = [t for t, s in zip(tables, statuses, strict=True) if s["usable"] and len(t)]
+    if not kept:
+        raise ValueError("no participant of this cohort has usable EMG; see the exclusions and QC tables")
+    return pd.concat(kept, ignore_index=True)
+
+
+def qc_summary(qc: pd.DataFrame, exclusions: pd.DataFrame) -> pd.DataFrame:
+    """The cohort's QC table with one row per excluded participant added (``excluded`` True, the reason in
+    ``problems``), so the QC summary lists every exclusion and why."""
+    kept = qc.assign(excluded=False)
+    dropped = pd.DataFrame({"participant": exclusions["participant"], "excluded": True,
+                            "problems": "EXCLUDED from the cohort results: " + exclusions["reason"].astype(str)})
+    table = pd.concat([kept, dropped], ignore_index=True) if len(dropped) else kept
+    return table.sort_values("participant", kind="stable", ignore_index=True)

@@ -1,0 +1,342 @@
+"""The EMG stage for one participant: from its trial files to tidy tables (and the cohort mean curves).
+
+``process_participant`` reads each trial (one export per unit), runs every muscle through the same
+chain, takes each muscle's MVC reference from its own MVC trial, normalises the task trial, cuts it into
+cycles on the model's time grid, averages them, and checks quality. Data problems that make the
+participant unusable raise ``EmgDataError`` (a ValueError) naming the participant, trial and file;
+problems that do not (a disconnected channel, dropped packets, a truncated last line) are flagged in
+the QC table and raised as warnings.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+from elbowsim.emg import chain as emg
+from elbowsim.emg import cycles as cyc
+from elbowsim.emg.quality import (
+    DEFAULT_THRESHOLDS,
+    QcThresholds,
+    check_channel,
+    exg_rail_mV,
+    spread_mask,
+    unusable_samples,
+)
+from elbowsim.emg.settings import EmgSettings, motion_kind
+from elbowsim.emg.trial import Trial, assemble_trial
+from elbowsim.io.recording import Recording
+
+QC_METRICS = ("clipping_fraction", "clipping", "filtered_rms_mV", "repeat_fraction", "flat_or_disconnected",
+              "mains_power_ratio", "mains", "snr_db", "low_snr", "unusable_fraction", "filled_samples", "peak_normalised",
+              "mvc_below_task_peak")
+
+TABLE_COLUMNS: dict[str, tuple[str, ...]] = {
+    "envelopes": ("participant", "trial", "time_s", "muscle", "raw_mV", "filtered_mV", "envelope_mV", "normalised",
+                  "above_mvc"),
+    "cycles": ("participant", "cycle", "time_s", "muscle", "normalised"),
+    "summary": ("participant", "time_s", "muscle", "mean", "sd", "n_cycles"),
+    "mvc": ("participant", "muscle", "mvc_envelope_mV", "method", "trial_file"),
+    "qc": ("participant", "trial", "kind", "muscle", "unit", "file", "n_samples", "duration_s",
+           "residual_offset_s", *QC_METRICS, "problems"),
+}
+COHORT_SUMMARY_COLUMNS = ("time_s", "muscle", "mean", "sd", "n_participants")
+TRIAL_COLUMNS = ("participant", "trial", "kind", "muscle", "unit", "file")
+
+# The muscle whose envelope cuts the cycles for segmentation 'envelope' (the main flexor).
+SEGMENTATION_FLEXOR = "biceps"
+
+
+class EmgDataError(ValueError):
+    """A participant's EMG data that cannot be used; the message names the participant and the fix."""
+
+
+Reader = Callable[..., Recording]
+
+
+def _context(participant: str, trial: str, error: Exception) -> Exception:
+    """The same kind of error with participant and trial in front of its message."""
+    try:
+        return type(error)(f"participant {participant}, trial {trial}: {error}")
+    except TypeError:
+        return EmgDataError(f"participant {participant}, trial {trial}: {error}")
+
+
+def _check_sheet(participant: str, trials: pd.DataFrame) -> pd.DataFrame:
+    missing = [c for c in TRIAL_COLUMNS if c not in trials.columns]
+    if missing:
+        raise EmgDataError(f"participant {participant}: trials table lacks columns {missing}")
+    rows = trials.astype({c: str for c in TRIAL_COLUMNS}).copy()
+    rows["muscle"] = rows["muscle"].replace({"nan": ""})
+    others = sorted(set(rows["participant"]) - {participant})
+    if others:
+        raise EmgDataError(f"participant {participant}: trials table also holds rows of {others}; pass one "
+                           "participant's rows")
+    if rows.empty:
+        raise EmgDataError(f"participant {participant}: no trials in trials.csv")
+    bad_kind = sorted(set(rows["kind"]) - {"mvc", "task"})
+    if bad_kind:
+        raise EmgDataError(f"participant {participant}: trial kinds {bad_kind} are not 'mvc' or 'task'")
+    for trial, group in rows.groupby("trial", sort=False):
+        if group["kind"].nunique() != 1 or group["muscle"].nunique() != 1:
+            raise EmgDataError(f"participant {participant}, trial {trial}: its rows disagree on kind or muscle")
+        duplicated = group["unit"][group["unit"].duplicated()].tolist()
+        if duplicated:
+            raise EmgDataError(f"participant {participant}, trial {trial}: unit {duplicated[0]} has two files; "
+                               "a trial is one file per unit")
+    return rows
+
+
+def _files(rows: pd.DataFrame, raw_dir: Path) -> dict[str, Path]:
+    return {str(r.unit): Path(raw_dir) / str(r.file) for r in rows.itertuples(index=False)}
+
+
+def _load(participant: str, trial: str, files: dict[str, Path], channel_map: dict, settings: EmgSettings,
+          extra: dict | None, read: Reader | None) -> Trial:
+    try:
+        return assemble_trial(files, channel_map, gain=settings.gain, expected_rate_hz=settings.sampling_rate_hz,
+                              extra_channels=extra, read=read)
+    except ValueError as error:
+        raise _context(participant, trial, error) from error
+
+
+def _warn_trial(participant: str, trial: str, loaded: Trial) -> None:
+    for message in loaded.warnings:
+        warnings.warn(f"participant {participant}, trial {trial}: {message}", stacklevel=3)
+
+
+def _envelope_rows(participant: str, trial: str, loaded: Trial, muscle: str, raw: np.ndarray,
+                   filtered: np.ndarray, envelope: np.ndarray, normalised: np.ndarray,
+                   above: np.ndarray) -> pd.DataFrame:
+    return pd.DataFrame({"participant": participant, "trial": trial, "time_s": loaded.time_s, "muscle": muscle,
+                         "raw_mV": raw, "filtered_mV": filtered, "envelope_mV": envelope,
+                         "normalised": normalised, "above_mvc": above})
+
+
+def _qc_row(participant: str, trial_rows: pd.DataFrame, muscle: str, loaded: Trial, raw: np.ndarray,
+            filtered: np.ndarray, envelope: np.ndarray, settings: EmgSettings, reference: float | None,
+            thresholds: QcThresholds) -> dict[str, object]:
+    unit = loaded.muscle_units[muscle]
+    alignment = loaded.units[unit]
+    qc = check_channel(raw, filtered, envelope, loaded.fs, rail_mV=exg_rail_mV(settings.gain),
+                       mains_hz=settings.notch_mains_hz, band_hz=(settings.bandpass_low_hz, settings.bandpass_high_hz),
+                       mvc_reference_mV=reference, filled_samples=alignment.filled_samples,
+                       notes=alignment.warnings, thresholds=thresholds)
+    row = trial_rows[trial_rows["unit"] == unit].iloc[0]
+    return {"participant": participant, "trial": str(row["trial"]), "kind": str(row["kind"]), "muscle": muscle,
+            "unit": unit, "file": str(row["file"]), "n_samples": loaded.n_samples,
+            "duration_s": float(loaded.time_s[-1]), "residual_offset_s": loaded.residual_offset_s, **qc.as_row()}
+
+
+def _add_problem(row: dict[str, object], note: str) -> None:
+    row["problems"] = "; ".join(p for p in (str(row["problems"]), note) if p)
+
+
+def _touches(mask: np.ndarray, start_s: float, end_s: float, fs: float) -> bool:
+    lo, hi = max(0, int(np.floor(start_s * fs))), min(len(mask), int(np.ceil(end_s * fs)) + 1)
+    return bool(mask[lo:hi].any())
+
+
+def _boundaries(participant: str, trial: str, loaded: Trial, envelopes_mV: dict[str, np.ndarray],
+                settings: EmgSettings, events: pd.DataFrame | None) -> np.ndarray:
+    n, period = settings.n_cycles, settings.cycle_period_s
+    try:
+        if settings.segmentation == "events":
+            if events is None:
+                if not settings.events_file:
+                    raise EmgDataError(f"{settings.cohort_key}.events_file: needed for segmentation 'events'")
+                events = cyc.read_events(Path(settings.events_file))
+            return cyc.boundaries_from_events(events, participant, trial, n, period, float(loaded.time_s[-1]))
+        if settings.segmentation == "motion":
+            assert settings.motion_channel is not None
+            kind = motion_kind(settings.motion_channel.channel)
+            assert kind is not None
+            return cyc.boundaries_from_motion(loaded.extra["motion"], loaded.fs, kind, n, period)
+        flexor = SEGMENTATION_FLEXOR if SEGMENTATION_FLEXOR in envelopes_mV else next(iter(envelopes_mV))
+        return cyc.boundaries_from_envelope(envelopes_mV[flexor], loaded.fs, n, period)
+    except ValueError as error:
+        raise _context(participant, trial, error) from error
+
+
+def process_participant(participant: str, trials: pd.DataFrame, raw_dir: Path, settings: EmgSettings,
+                        model_time_s: np.ndarray, *, events: pd.DataFrame | None = None, delay_s: float = 0.0,
+                        read: Reader | None = None,
+                        thresholds: QcThresholds = DEFAULT_THRESHOLDS) -> dict[str, pd.DataFrame]:
+    """The tidy tables of one participant: envelopes, cycles, summary, mvc, qc (columns in TABLE_COLUMNS).
+
+    ``trials`` holds that participant's rows of trials.csv (one row per unit file); ``model_time_s`` the
+    model's frame times (0..2 s). ``delay_s`` shifts the EMG later in the cycles and summary (the
+    comparison stage applies the cohort's emg_delay_s itself, so the default is 0). ``events`` is the
+    events table for segmentation 'events' (default: read ``settings.events_file``). ``read`` defaults
+    to ``elbowsim.io.shimmer.read_export``.
+    """
+    participant = str(participant)
+    rows = _check_sheet(participant, trials)
+    model_time_s = np.asarray(model_time_s, dtype=float)
+    envelopes: list[pd.DataFrame] = []
+    qc_rows: list[dict[str, object]] = []
+
+    # MVC references: each muscle from its own MVC trial(s), through the same chain and window.
+    mvc_rows = []
+    references: dict[str, float] = {}
+    mvc_notes: dict[str, str] = {}
+    for muscle, ref in settings.channel_map.items():
+        mvc_trials = rows[(rows["kind"] == "mvc") & (rows["muscle"] == muscle)]
+        if mvc_trials.empty:
+            raise EmgDataError(f"participant {participant}: no MVC trial for muscle {muscle!r} (trials.csv needs a "
+                               f"row with kind 'mvc', muscle '{muscle}', unit '{ref.unit}'); the muscle cannot be "
+                               "normalised")
+        candidates: list[tuple[float, str, dict[str, object]]] = []
+        for trial, trial_rows in mvc_trials.groupby("trial", sort=False):
+            trial = str(trial)
+            files = _files(trial_rows, raw_dir)
+            if ref.unit not in files:
+                raise EmgDataError(f"participant {participant}, MVC trial {trial} of {muscle}: no file for unit "
+                                   f"{ref.unit!r}, which records {muscle} ({settings.cohort_key}.channel_map)")
+            loaded = _load(participant, trial, {ref.unit: files[ref.unit]}, {muscle: ref}, settings, None, read)
+            _warn_trial(participant, trial, loaded)
+            raw = loaded.emg_mV[muscle]
+            try:
+                filtered = emg.filtered(raw, loaded.fs, settings)
+                envelope = emg.envelope_from_filtered(filtered, loaded.fs, settings)
+                value = emg.mvc_reference(envelope, loaded.fs, settings.mvc_method, settings.mvc_plateau_s)
+            except ValueError as error:
+                raise _context(participant, trial, error) from error
+            normalised, above = emg.normalise(envelope, value)
+            envelopes.append(_envelope_rows(participant, trial, loaded, muscle, raw, filtered, envelope,
+                                            normalised, above))
+            qc = _qc_row(participant, trial_rows, muscle, loaded, raw, filtered, envelope, settings, None, thresholds)
+            qc_rows.append(qc)
+            trial_file = str(trial_rows.loc[trial_rows["unit"] == ref.unit, "file"].iloc[0])
+            candidates.append((value, trial_file, qc))
+        # A flat or disconnected MVC gives no reference (NaN, explained in the QC table), never a tiny one.
+        usable = [c for c in candidates if not c[2]["flat_or_disconnected"]]
+        if usable:
+            value, trial_file, qc = max(usable, key=lambda c: c[0])
+            flags = [f for f in ("clipping", "mains", "low_snr") if qc[f]]
+            if flags:
+                mvc_notes[muscle] = (f"its MVC trial {qc['trial']} is flagged ({', '.join(flags)}): the reference "
+                                     "may be off, check the normalised values")
+        else:
+            value, trial_file = float("nan"), candidates[0][1]
+            mvc_notes[muscle] = "MVC channel flat or disconnected: no MVC reference"
+        references[muscle] = value
+        mvc_rows.append({"participant": participant, "muscle": muscle, "mvc_envelope_mV": value,
+                         "method": settings.mvc_method, "trial_file": trial_file})
+
+    # The task trial: all muscles, normalised, cut into cycles.
+    task_ids = list(dict.fromkeys(rows.loc[rows["kind"] == "task", "trial"]))
+    if len(task_ids) != 1:
+        raise EmgDataError(f"participant {participant}: expected one task trial in trials.csv, found "
+                           f"{len(task_ids)} ({task_ids})")
+    task = task_ids[0]
+    task_rows = rows[rows["trial"] == task]
+    extra = None
+    if settings.segmentation == "motion":
+        assert settings.motion_channel is not None
+        extra = {"motion": settings.motion_channel}
+    loaded = _load(participant, task, _files(task_rows, raw_dir), dict(settings.channel_map), settings, extra, read)
+    _warn_trial(participant, task, loaded)
+    normalised_task: dict[str, np.ndarray] = {}
+    envelopes_mV: dict[str, np.ndarray] = {}
+    unusable: dict[str, np.ndarray] = {}
+    task_qc: dict[str, dict[str, object]] = {}
+    for muscle in settings.channel_map:
+        raw = loaded.emg_mV[muscle]
+        try:
+            filtered = emg.filtered(raw, loaded.fs, settings)
+            envelope = emg.envelope_from_filtered(filtered, loaded.fs, settings)
+        except ValueError as error:
+            raise _context(participant, task, error) from error
+        normalised, above = emg.normalise(envelope, references[muscle])
+        normalised_task[muscle] = normalised
+        envelopes_mV[muscle] = envelope
+        envelopes.append(_envelope_rows(participant, task, loaded, muscle, raw, filtered, envelope, normalised, above))
+        qc = _qc_row(participant, task_rows, muscle, loaded, raw, filtered, envelope, settings, references[muscle],
+                     thresholds)
+        if muscle in mvc_notes:
+            _add_problem(qc, mvc_notes[muscle])
+        qc_rows.append(qc)
+        task_qc[muscle] = qc
+        # Samples at the rails or stuck spoil the cycles around them (filter ringing and RMS window).
+        margin = thresholds.unusable_margin_s + settings.rms_window_samples / 2 / loaded.fs
+        unusable[muscle] = spread_mask(unusable_samples(raw, loaded.fs, exg_rail_mV(settings.gain), thresholds),
+                                       loaded.fs, margin)
+
+    boundaries = _boundaries(participant, task, loaded, envelopes_mV, settings, events)
+    found = len(boundaries) - 1
+    if found < settings.n_cycles:
+        note = (f"only {found} of {settings.n_cycles} repetitions are complete in the recording "
+                f"({loaded.time_s[-1]:.3g} s; is a file cut short?): the summary averages {found}")
+        warnings.warn(f"participant {participant}, trial {task}: {note}", stacklevel=2)
+        for row in task_qc.values():
+            _add_problem(row, note)
+    cycle_tables, summary_tables = [], []
+    for muscle, values in normalised_task.items():
+        per_cycle = cyc.resample_cycles(loaded.time_s, values, boundaries, model_time_s, delay_s=delay_s)
+        n_cycles, n_frames = per_cycle.shape
+        spoiled = [k for k in range(n_cycles) if _touches(unusable[muscle], boundaries[k] - delay_s,
+                                                          boundaries[k + 1] - delay_s, loaded.fs)]
+        if spoiled:
+            per_cycle[spoiled] = np.nan
+            note = f"cycles {[k + 1 for k in spoiled]} left out of the summary: the channel is at the rails or stuck in them"
+            _add_problem(task_qc[muscle], note)
+            warnings.warn(f"participant {participant}, trial {task}, {muscle}: {note}", stacklevel=2)
+        cycle_tables.append(pd.DataFrame({
+            "participant": participant, "cycle": np.repeat(np.arange(1, n_cycles + 1), n_frames),
+            "time_s": np.tile(model_time_s, n_cycles), "muscle": muscle, "normalised": per_cycle.ravel()}))
+        mean, sd, count = cyc.cycle_mean_sd(per_cycle)
+        summary_tables.append(pd.DataFrame({"participant": participant, "time_s": model_time_s, "muscle": muscle,
+                                            "mean": mean, "sd": sd, "n_cycles": count}))
+
+    tables = {
+        "envelopes": pd.concat(envelopes, ignore_index=True),
+        "cycles": pd.concat(cycle_tables, ignore_index=True),
+        "summary": pd.concat(summary_tables, ignore_index=True),
+        "mvc": pd.DataFrame(mvc_rows),
+        "qc": pd.DataFrame(qc_rows),
+    }
+    return {name: table[list(TABLE_COLUMNS[name])] for name, table in tables.items()}
+
+
+def cohort_summary(summaries: list[pd.DataFrame]) -> pd.DataFrame:
+    """Cohort mean and SD (ddof = 1) across participants of their per-participant mean curves.
+
+    Every summary must be one participant's, on the same time grid and muscles. ``n_participants``
+    counts the participants with a value at that frame.
+    """
+    if not summaries:
+        raise EmgDataError("cohort_summary: no participant summaries (no usable participant)")
+    needed = set(TABLE_COLUMNS["summary"])
+    curves: list[pd.DataFrame] = []
+    reference: pd.DataFrame | None = None
+    for i, table in enumerate(summaries):
+        missing = sorted(needed - set(table.columns))
+        if missing:
+            raise EmgDataError(f"cohort_summary: summary {i} lacks columns {missing}")
+        ids = table["participant"].astype(str).unique()
+        if len(ids) != 1:
+            raise EmgDataError(f"cohort_summary: summary {i} holds participants {list(ids)}; pass one per participant")
+        ordered = table.sort_values(["muscle", "time_s"], kind="stable").reset_index(drop=True)
+        if reference is None:
+            reference = ordered
+        elif (len(ordered) != len(reference) or not (ordered["muscle"].to_numpy() == reference["muscle"].to_numpy()).all()
+              or not np.allclose(ordered["time_s"].to_numpy(float), reference["time_s"].to_numpy(float),
+                                 rtol=0, atol=1e-9)):
+            raise EmgDataError(f"cohort_summary: participant {ids[0]} is on a different time grid or muscle set than "
+                               f"participant {reference['participant'].iloc[0]}")
+        curves.append(ordered)
+    assert reference is not None
+    means = np.vstack([c["mean"].to_numpy(dtype=float) for c in curves])
+    mean, sd, count = cyc.cycle_mean_sd(means)
+    out = pd.DataFrame({"time_s": reference["time_s"].to_numpy(float), "muscle": reference["muscle"].to_numpy(),
+                        "mean": mean, "sd": sd, "n_participants": count})
+    # Keep the muscles in the order they first appear in the participants' tables.
+    order = {m: i for i, m in enumerate(dict.fromkeys(summaries[0]["muscle"]))}
+    out = out.sort_values(["muscle", "time_s"], key=lambda s: s.map(order) if s.name == "muscle" else s,
+                          kind="stable").reset_index(drop=True)
+    return out[list(COHORT_SUMMARY_COLUMNS)]

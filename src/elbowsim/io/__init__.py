@@ -1,0 +1,1 @@
+"""Reading Shimmer exports and the cohort's sheets; writing tables."""

@@ -1,0 +1,1 @@
+"""The planar elbow model: anthropometrics, kinematics, joint moment, geometry, muscles."""

@@ -1,0 +1,1 @@
+"""Static optimisation: the problem, the criteria and the solvers."""

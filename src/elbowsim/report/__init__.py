@@ -1,0 +1,1 @@
+"""Figures, report text and the notebook runner."""

@@ -1,0 +1,166 @@
+"""Text of the report written from the configuration and the data (never typed in by hand).
+
+The methods cover the ISEK reporting items: sampling rate and resolution, filter type, order per pass,
+zero phase, cut-offs, notch, rectification, RMS window in ms and samples, normalisation and how each MVC
+reference was obtained, the model parameters and their sources, the criteria, the solver and whether each
+frame's optimum is certified, software versions and input checksums.
+"""
+
+from __future__ import annotations
+
+import html
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from elbowsim.emg.chain import rms_window_samples
+
+MODEL_SOURCES = {
+    "muscles": "Holzbaur, Murray & Delp 2005 (OpenSim arm26 model file)",
+    "moment_arms": "Pigeon, Yahia & Feldman 1996, J Biomech 29:1365 (polynomials in the elbow angle)",
+    "anthropometrics": "Winter, Biomechanics and Motor Control of Human Movement, table 4.1",
+    "force_length": "Martin & Schovanec 1999 (active), Vilimek 2007 (passive)",
+    "force_velocity": "Martin & Schovanec 1999 (concentric)",
+}
+
+
+def _p(text: str) -> str:
+    return f"<p>{text}</p>"
+
+
+def methods_html(cohort: Mapping[str, Any], emg: Mapping[str, Any], model: Mapping[str, Any],
+                 criteria_labels: Sequence[str], methods: Sequence[str], solvers: Mapping[str, Any],
+                 mvc: pd.DataFrame, n_participants: int, certified: Mapping[str, Any]) -> str:
+    """The methods section as HTML; every number comes from the arguments.
+
+    Values are wrapped in ``<span data-key="...">`` so tests (and readers) can trace each to its key.
+    """
+
+    def v(key: str, value: Any) -> str:
+        return f'<span data-key="{html.escape(key)}">{html.escape(str(value))}</span>'
+
+    fs = float(cohort["sampling_rate_hz"])
+    band = emg["bandpass"]
+    window_s = float(emg["rms_window_s"])
+    n_win = rms_window_samples(window_s, fs)
+    nyquist = fs / 2
+    notch = emg.get("notch", {})
+    low, high = f"{band['low_hz']:g}", f"{band['high_hz']:g}"
+    delay_ms = f"{1000 * float(cohort.get('emg_delay_s', 0)):g}"
+    parts = []
+    synthetic = " These data are SYNTHETIC (the bundled demo cohort)." if cohort.get("synthetic") else ""
+    parts.append(_p(
+        f"Cohort {v('cohort.name', cohort.get('name', ''))}: {v('cohort.n_participants', n_participants)} "
+        f"participants with usable EMG.{synthetic} Surface EMG from Shimmer3 ExG units, sampled at "
+        f"{v('cohort.sampling_rate_hz', f'{fs:g}')} Hz (24-bit ADC; the unit's hardware anti-alias filter as "
+        f"configured in Consensys; ExG gain {v('cohort.gain', cohort.get('gain'))}). Muscles and channels: "
+        + ", ".join(f"{m} on unit {c['unit']} {c['channel']}" for m, c in cohort["channel_map"].items()) + ". "
+        + "Electrode sites: " + v("cohort.electrode_sites", cohort.get("electrode_sites") or
+                                   "not given (set cohorts.<name>.electrode_sites)") + "."))
+    notch_text = (f"a notch at {notch.get('mains_hz')} Hz (Q = {notch.get('quality_factor')})"
+                  + (" and its harmonics below Nyquist" if notch.get("harmonics") else "")
+                  if notch.get("enabled") else "no mains notch")
+    parts.append(_p(
+        f"Processing: DC offset removed: {v('emg.remove_dc', 'yes' if emg.get('remove_dc', True) else 'no')}; Butterworth "
+        f"band-pass {v('emg.bandpass.low_hz', low)}-{v('emg.bandpass.high_hz', high)} Hz, "
+        f"order {v('emg.bandpass.order_per_pass', band['order_per_pass'])} per pass, applied forward and backward "
+        f"(zero phase, second-order sections; the attenuation doubles, -6 dB at the cut-offs). The upper cut-off is "
+        f"{100 * band['high_hz'] / nyquist:.0f} % of the Nyquist frequency ({nyquist:g} Hz). Then {notch_text}; "
+        f"full-wave rectification; a centred moving RMS over {v('emg.rms_window_s_ms', f'{1000 * window_s:g}')} ms = "
+        f"{v('emg.rms_window_samples', n_win)} samples (edge policy: {v('emg.rms_edge', emg.get('rms_edge'))}). "
+        "Rectifying before an RMS changes nothing (the squares are equal): there is one smoothing step, not two."))
+    methods_used = ", ".join(sorted(set(mvc["method"]))) if len(mvc) else "none"
+    parts.append(_p(
+        f"Normalisation: to each muscle's standardised isometric maximal voluntary contraction (CEDE), the "
+        f"reference computed from that muscle's MVC trial with the same chain and window, as "
+        f"{v('cohort.mvc_method', cohort.get('mvc_method'))}"
+        + (f" (mean over the best {v('cohort.mvc_plateau_s', cohort.get('mvc_plateau_s'))} s plateau)"
+           if cohort.get("mvc_method") == "plateau" else " (maximum of the envelope)")
+        + f"; methods in the MVC table: {methods_used}. Task values above 1 (100 % MVC) are kept and flagged. "
+        f"Task trials were cut into {v('emg.n_cycles', emg.get('n_cycles'))} cycles of "
+        f"{v('emg.cycle_period_s', emg.get('cycle_period_s'))} s by {v('cohort.segmentation', cohort.get('segmentation'))} "
+        f"segmentation, resampled onto the model's {v('model.n_frames', model.get('n_frames'))} frames, averaged "
+        f"per participant, then across participants. Electromechanical delay used in the delayed comparison: "
+        f"{v('cohort.emg_delay_s_ms', delay_ms)} ms. Known crosstalk risk: "
+        "brachioradialis (small, beside the wrist extensors)."))
+    fv = model["force_velocity"]
+    anth = model["anthropometrics"]
+    rows = "".join(
+        f"<tr><td>{html.escape(name)}</td><td>{p['max_isometric_force_N']:g}</td><td>{p['optimal_fibre_length_m']:g}</td>"
+        f"<td>{p['tendon_slack_length_m']:g}</td><td>{p['pennation_deg']:g}</td><td>{p['mt_length_at_0_m']:g}</td></tr>"
+        for name, p in model["muscles"].items() if name in model["active_muscles"])
+    parts.append(_p(
+        f"Model: planar quasi-static elbow, one degree of freedom, motion theta(t) = {model['motion']['theta_mean_deg']:g} "
+        f"+ ({model['motion']['theta_amplitude_deg']:g}) cos({model['motion']['omega_rad_s']:.6g} t) deg over "
+        f"{model['motion']['duration_s']:g} s; dynamics {v('model.dynamics', model['dynamics'])}; anthropometrics "
+        f"({MODEL_SOURCES['anthropometrics']}): forearm+hand mass {anth['mass_fraction']:g} of body mass, forearm "
+        f"length {anth['forearm_length_fraction']:g} of height, centre of mass at {anth['com_fraction']:g} of the "
+        f"forearm length, hand load {anth['hand_load_kg']:g} kg, "
+        + ("scaled to the cohort mean (cohort-level comparison) and to each participant (each participant's EMG "
+           "is compared with its own model)" if anth.get("scaling") == "per_participant" else
+           "scaled to the cohort mean") + ". Moment arms: "
+        f"{MODEL_SOURCES['moment_arms'] if model['geometry']['source'] == 'pigeon' else 'table ' + str(model['geometry']['table'])}. "
+        f"Hill-type muscles ({MODEL_SOURCES['force_length']}; {MODEL_SOURCES['force_velocity']}, c = "
+        f"{v('model.force_velocity.c', fv['c'])}, v0 = {v('model.force_velocity.v0_L0_per_s', fv['v0_L0_per_s'])} L0/s; "
+        f"eccentric branch {v('model.force_velocity.eccentric', fv['eccentric'])}); parameters from "
+        f"{MODEL_SOURCES['muscles']}:")
+        + "<table><thead><tr><th>muscle</th><th>F0 (N)</th><th>L0 (m)</th><th>L_ts (m)</th><th>pennation (deg)</th>"
+        "<th>L_mt at 0 deg (m)</th></tr></thead><tbody>" + rows + "</tbody></table>")
+    slsqp = solvers.get("slsqp", {})
+    cert = ", ".join(f"{k}: {val}" for k, val in certified.items())
+    parts.append(_p(
+        "Criteria: " + ", ".join(v("criteria", c) for c in criteria_labels) + ". Solvers: "
+        + ", ".join(v("methods", m) for m in methods)
+        + ". The global method returns the certified global optimum of every frame (exact enumeration / KKT; "
+        f"per-frame certificate reported as certified_gap); certification: {html.escape(cert)}. SLSQP (SciPy, the "
+        f"paper's method) starts from a = {v('solvers.slsqp.start', slsqp.get('start'))} with ftol "
+        f"{slsqp.get('ftol')} and is local."))
+    return "\n".join(parts)
+
+
+def provenance_html(versions: Mapping[str, str], checksums: Sequence[Mapping[str, str]]) -> str:
+    vers = "".join(f"<tr><td>{html.escape(k)}</td><td>{html.escape(v)}</td></tr>" for k, v in versions.items())
+    sums = "".join(f"<tr><td>{html.escape(r['file'])}</td><td><code>{r['sha256']}</code></td></tr>" for r in checksums)
+    return ("<h4>Software versions</h4><table><tbody>" + vers + "</tbody></table>"
+            f"<details><summary>Input files and sha256 checksums ({len(checksums)} files)</summary>"
+            "<table><tbody>" + sums + "</tbody></table></details>")
+
+
+def ground_truth_recovery(truth: pd.DataFrame, cohort_summary: pd.DataFrame) -> pd.DataFrame:
+    """For a synthetic cohort: the EMG chain's cohort-mean curve against the simulator's true activation.
+
+    ``truth``: ``participant, cycle, time_s, muscle, activation`` (fraction of MVC); averaged over cycles
+    per participant, then over participants, exactly as the EMG summaries are. Returns per muscle the RMSE
+    and Pearson r between the recovered and the true cohort-mean curves, and each curve's peak time.
+    """
+    per_participant = truth.groupby(["participant", "time_s", "muscle"], sort=True)["activation"].mean()
+    true_mean = per_participant.groupby(["time_s", "muscle"]).mean().unstack("muscle")
+    recovered = cohort_summary.pivot(index="time_s", columns="muscle", values="mean")
+    rows = []
+    for muscle in [m for m in recovered.columns if m in true_mean.columns]:
+        t = recovered.index.to_numpy(dtype=float)
+        x = np.interp(t, true_mean.index.to_numpy(dtype=float), true_mean[muscle].to_numpy(dtype=float))
+        y = recovered[muscle].to_numpy(dtype=float)
+        rows.append({"muscle": muscle, "rmse": float(np.sqrt(np.mean((y - x) ** 2))),
+                     "pearson_r": float(np.corrcoef(x, y)[0, 1]), "true_peak_time_s": float(t[np.argmax(x)]),
+                     "recovered_peak_time_s": float(t[np.argmax(y)])})
+    return pd.DataFrame(rows)
+
+
+def certification_summary(activations: pd.DataFrame, method: str = "global") -> pd.DataFrame:
+    """Per criterion of ``method``: frames, frames solved (every row solved, see comparison.solved_frames),
+    infeasible frames and the largest per-frame certified gap over the solved frames."""
+    from elbowsim.compare.comparison import solved_frames
+
+    rows = []
+    for criterion, part in activations[activations["method"] == method].groupby("criterion", sort=True):
+        solved = solved_frames(part)
+        per_frame = part.groupby("time_s", sort=True)
+        infeasible = per_frame["status"].agg(lambda s: (s == "infeasible").any())
+        gaps = per_frame["certified_gap"].max()[solved]
+        rows.append({"criterion": criterion, "n_frames": int(solved.size), "n_solved": int(solved.sum()),
+                     "n_infeasible": int(infeasible.sum()),
+                     "max_certified_gap": float(gaps.max()) if len(gaps) else float("nan")})
+    return pd.DataFrame(rows, columns=["criterion", "n_frames", "n_solved", "n_infeasible", "max_certified_gap"])

@@ -1,0 +1,1 @@
+"""The demo cohort's simulator (synthetic Shimmer exports with known truth)."""

@@ -1,0 +1,78 @@
+"""Unusable participants are recorded with their reason and left out of the aggregates, never silently."""
+
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+import pytest
+import yaml
+
+from elbowsim.emg.cohort import (
+    ParticipantOutcome,
+    concat_usable,
+    exclusions_table,
+    process_participant_outcome,
+    qc_summary,
+    read_status,
+    write_status,
+)
+from elbowsim.emg.participant import TABLE_COLUMNS
+from elbowsim.emg.settings import EmgSettings
+from elbowsim.io.sheets import read_trials
+
+ROOT = Path(__file__).resolve().parents[2]
+HOSTILE = ROOT / "data" / "raw" / "demo-hostile"
+
+
+def test_exclusions_list_unusable_and_unlisted_participants():
+    statuses = [{"participant": "A", "usable": True, "reason": ""},
+                {"participant": "B", "usable": False, "reason": "no MVC trial for triceps"}]
+    sheet = pd.DataFrame({"participant": ["A", "B", "C"]})
+    table = exclusions_table(statuses, sheet, processed=["A", "B"])
+    assert table.to_dict("records") == [
+        {"participant": "B", "reason": "no MVC trial for triceps"},
+        {"participant": "C", "reason": "no trials listed in the trials sheet"},
+    ]
+
+
+def test_qc_summary_lists_each_exclusion_with_its_reason():
+    qc = pd.DataFrame({"participant": ["A", "C"], "muscle": ["biceps", "biceps"], "problems": ["", "clipping"]})
+    exclusions = pd.DataFrame({"participant": ["B"], "reason": ["no MVC trial for triceps"]})
+    table = qc_summary(qc, exclusions)
+    assert table["participant"].tolist() == ["A", "B", "C"]
+    assert table["excluded"].tolist() == [False, True, False]
+    assert table.loc[1, "problems"] == "EXCLUDED from the cohort results: no MVC trial for triceps"
+
+
+def test_concat_usable_drops_unusable_and_refuses_an_empty_cohort():
+    a = pd.DataFrame({"participant": ["A"], "x": [1.0]})
+    b = pd.DataFrame({"participant": ["B"], "x": [2.0]})
+    ok, bad = {"usable": True}, {"usable": False}
+    assert concat_usable([a, b], [ok, bad])["participant"].tolist() == ["A"]
+    with pytest.raises(ValueError, match="no participant of this cohort has usable EMG"):
+        concat_usable([a, b], [bad, bad])
+
+
+def test_status_round_trip(tmp_path):
+    outcome = ParticipantOutcome("P01", False, {}, reason="broken", warnings=["w"])
+    write_status(outcome, tmp_path / "s.json")
+    assert read_status(tmp_path / "s.json") == {"participant": "P01", "usable": False, "reason": "broken",
+                                                "warnings": ["w"]}
+
+
+@pytest.mark.skipif(not HOSTILE.exists(), reason="the hostile demo cohort is not in this checkout")
+def test_missing_mvc_trial_makes_the_participant_unusable_with_the_reason():
+    config = yaml.safe_load((ROOT / "config/scenarios/hostile.yaml").read_text())["cohorts"]["demo-hostile"]
+    emg = yaml.safe_load((ROOT / "config/config.yaml").read_text())["emg"]
+    settings = EmgSettings.from_config(emg, config, cohort_name="demo-hostile")
+    trials = read_trials(HOSTILE / "trials.csv", HOSTILE)
+    model_time = np.linspace(0, 2, 201)
+    outcome = process_participant_outcome("H05", trials[trials["participant"] == "H05"], HOSTILE, settings,
+                                          model_time)
+    assert not outcome.usable
+    assert "H05" in outcome.reason and "triceps" in outcome.reason
+    assert all(list(outcome.tables[name].columns) == list(TABLE_COLUMNS[name]) for name in TABLE_COLUMNS)
+    assert all(len(t) == 0 for t in outcome.tables.values())
+    good = process_participant_outcome("H01", trials[trials["participant"] == "H01"], HOSTILE, settings,
+                                       model_time)
+    assert good.usable and len(good.tables["summary"]) == 201 * 3
