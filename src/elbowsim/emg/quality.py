@@ -11,8 +11,9 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import signal
 
+from elbowsim.io.device import EXG_VREF_MV
+
 # Shimmer3 ExG (ADS1292R) full scale: +/- Vref / gain with Vref = 2420 mV, for 24- and 16-bit channels.
-EXG_VREF_MV = 2420.0
 
 
 @dataclass(frozen=True)

@@ -9,10 +9,11 @@ from typing import Any
 
 import numpy as np
 
+from elbowsim.io.device import EXG_GAINS
+
 RMS_EDGES = ("shortened", "nan", "reflect")
 MVC_METHODS = ("peak", "plateau")
 SEGMENTATION_METHODS = ("events", "motion", "envelope")
-EXG_GAINS = (1, 2, 3, 4, 6, 8, 12)
 
 
 class EmgSettingsError(ValueError):

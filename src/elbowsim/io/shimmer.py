@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from elbowsim.io.device import EXG_FULL_SCALE, EXG_GAINS, EXG_VREF_MV
 from elbowsim.io.recording import Channel, Gap, Recording, ShimmerFormatError
 from elbowsim.io.timebase import TimebaseError, estimate_timebase, grid_times_ms
 
@@ -33,12 +34,6 @@ __all__ = [
     "read_export",
 ]
 
-# ADS1292R reference voltage (mV) and the gains the Shimmer3 ExG board offers.
-EXG_VREF_MV = 2420.0
-EXG_GAINS = (1, 2, 3, 4, 6, 8, 12)
-# Full-scale code: 24-bit two's complement, and the 16-bit mode which keeps the top 16 bits
-# (Shimmer's own calibration divides by 2^15 - 1 there).
-EXG_FULL_SCALE = {24: 2**23 - 1, 16: 2**15 - 1}
 
 # Timestamp stems in order of preference: synchronised Unix ms, Unix ms, formatted text, then the
 # streaming clocks (device ms since start, PC Unix ms).

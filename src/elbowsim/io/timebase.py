@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from elbowsim.io.device import SHIMMER_CLOCK_HZ
 from elbowsim.io.recording import Gap
 
-SHIMMER_CLOCK_HZ = 32768.0
 # A step longer than this many grid periods (plus the stamp resolution) is a gap: the brief's
 # 1.5 keeps single dropped samples (2 periods) detectable while jitter (<0.5 period) is not.
 GAP_FACTOR = 1.5

@@ -37,12 +37,10 @@ import numpy as np
 import yaml
 from scipy import signal
 
+from elbowsim.io.device import EXG_FULL_SCALE, EXG_GAINS, EXG_VREF_MV, SHIMMER_CLOCK_HZ
+
 MUSCLES = ("biceps", "brachioradialis", "triceps")
-SHIMMER_CLOCK_HZ = 32768.0
 EXG_CHANNELS = ("EMG_CH1_24BIT", "EMG_CH2_24BIT")
-EXG_GAINS = (1, 2, 3, 4, 6, 8, 12)
-EXG_REFERENCE_MV = 2420.0  # ADS1292 reference 2.42 V, as in Shimmer's calibration
-EXG_MAX_COUNT = 2**23 - 1
 ACCEL_CHANNELS = ("Accel_LN_X", "Accel_LN_Y", "Accel_LN_Z")
 ACCEL_COUNTS_PER_M_S2 = 83.0  # Shimmer3 low-noise accelerometer default calibration (+-2 g, 12 bit)
 ACCEL_OFFSET_COUNTS = 2047
@@ -253,8 +251,8 @@ def gzip_bytes(data: bytes) -> bytes:
 
 def quantise_exg_mV(values_mV: np.ndarray, gain: int) -> np.ndarray:
     """Round to the 24-bit ADC's counts and convert back as Shimmer does: counts x (2420/gain)/(2^23-1)."""
-    lsb_mV = (EXG_REFERENCE_MV / gain) / EXG_MAX_COUNT
-    counts = np.clip(np.round(np.asarray(values_mV, dtype=float) / lsb_mV), -EXG_MAX_COUNT - 1, EXG_MAX_COUNT)
+    lsb_mV = (EXG_VREF_MV / gain) / EXG_FULL_SCALE[24]
+    counts = np.clip(np.round(np.asarray(values_mV, dtype=float) / lsb_mV), -EXG_FULL_SCALE[24] - 1, EXG_FULL_SCALE[24])
     return counts * lsb_mV
 
 
