@@ -1,6 +1,6 @@
 # Two commands do everything on a fresh machine with Python 3.11:
 #   make run    set up .venv from requirements.lock, then run the whole pipeline on the demo cohort
-#   make test   set up .venv, then ruff, snakemake --lint and the pytest suite
+#   make test   set up .venv, then ruff, snakefmt --check, snakemake --lint and the pytest suite
 PYTHON ?= python3.11
 VENV := .venv
 BIN := $(VENV)/bin
@@ -22,6 +22,7 @@ run: setup
 
 lint: setup
 	$(BIN)/ruff check src tests scripts benchmarks
+	$(BIN)/snakefmt --check Snakefile workflow/rules
 	$(BIN)/python -m elbowsim.workflow_lint
 
 test: lint
@@ -35,7 +36,7 @@ readme-figures: run
 
 # Re-resolve the lock after changing dependencies in pyproject.toml (needs uv: pip install uv).
 lock:
-	uv pip compile pyproject.toml --extra test --generate-hashes --python-version 3.11 -o requirements.lock
+	uv pip compile pyproject.toml --extra workflow --extra test --generate-hashes --python-version 3.11 -o requirements.lock
 
 clean:
 	rm -rf $(VENV) .snakemake results report logs

@@ -5,7 +5,7 @@ import os
 from pathlib import Path
 
 from snakemake.exceptions import WorkflowError
-from snakemake.utils import min_version, validate
+from snakemake.utils import min_version
 
 from elbowsim.config import ConfigError, validate_config
 
@@ -18,13 +18,21 @@ os.environ.setdefault("SOURCE_DATE_EPOCH", "1767225600")
 configfile: "config/config.yaml"
 
 
-# Our own check first: it names the key, the value and what is allowed, and checks across sections.
+# The one check of the configuration (schema, defaults, rules across keys): it names the key, the value
+# and what is allowed.
 try:
-    config.update(validate_config(config, Path(workflow.basedir) / "workflow/schemas/config.schema.yaml",
-                                  base_dir=Path(workflow.basedir)))
+    config.update(
+        validate_config(
+            config,
+            Path(workflow.basedir) / "workflow/schemas/config.schema.yaml",
+            base_dir=Path(workflow.basedir),
+        )
+    )
 except ConfigError as error:
     raise WorkflowError(str(error)) from None
-validate(config, "workflow/schemas/config.schema.yaml")
+
+
+report: "workflow/report/workflow.rst"
 
 
 include: "workflow/rules/common.smk"
@@ -36,6 +44,6 @@ include: "workflow/rules/report.smk"
 
 
 rule all:
+    default_target: True
     input:
         all_targets(),
-    default_target: True

@@ -1,6 +1,6 @@
 """Benchmark: read (and process) a one-hour, four-channel 256 Hz Consensys export.
 
-Target (issue 3): reading + processing at most 1.5x a bare ``pandas.read_csv`` of the same file,
+Target: reading + processing at most 1.5x a bare ``pandas.read_csv`` of the same file,
 timed in the same run. Run on demand from the repository root:
 
     .venv/bin/python benchmarks/bench_reader.py [--minutes 60] [--repeats 3] [--gzip]

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import shutil
 import subprocess
 import sys
 import tempfile
@@ -26,8 +25,8 @@ import yaml
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
-IGNORE = shutil.ignore_patterns(".venv", ".git", "results", "report", "logs", ".snakemake", "__pycache__",
-                                ".pytest_cache", ".ruff_cache", "*.egg-info")
+sys.path.insert(0, str(ROOT))
+from tests.workflow_helpers import copy_repo  # noqa: E402  (one copy rule for tests and benchmarks)
 
 
 def run(work: Path, *args: str) -> float:
@@ -70,7 +69,7 @@ def main() -> None:
     args = parser.parse_args()
     with tempfile.TemporaryDirectory() as tmp:
         work = Path(tmp) / "repo"
-        shutil.copytree(ROOT, work, ignore=IGNORE)
+        copy_repo(work)
         cold = run(work)
         noop = run(work)
         print(f"cold demo run (15 participants): {cold:.1f} s wall")

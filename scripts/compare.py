@@ -2,13 +2,10 @@
 
 import pandas as pd
 
-from elbowsim.compare.comparison import (
-    claims_by_solver,
-    comparison_metrics,
-    criteria_tests,
-    paper_claims,
-    solver_comparison,
-)
+from elbowsim.compare.claims import claims_by_solver, paper_claims
+from elbowsim.compare.metrics import comparison_metrics
+from elbowsim.compare.solver_check import solver_comparison
+from elbowsim.compare.statistics import criteria_tests
 from elbowsim.io.tables import read_table, write_table
 from elbowsim.runlog import log_to
 

@@ -10,13 +10,21 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 SNAKEMAKE = str(Path(sys.executable).parent / "snakemake")
-IGNORE = shutil.ignore_patterns(".venv", ".git", "results", "report", "logs", ".snakemake", "__pycache__",
-                                ".pytest_cache", ".ruff_cache", "*.egg-info")
+# Generated or machine-local: skipped at the top of the checkout only (workflow/report and
+# src/elbowsim/report are sources).
+TOP_LEVEL_SKIP = {".venv", ".git", "results", "report", "logs", ".snakemake"}
+ANYWHERE_SKIP = {"__pycache__", ".pytest_cache", ".ruff_cache"}
 
+
+def _skipped(directory: str, names: list[str]) -> list[str]:
+    top = Path(directory).resolve() == ROOT
+    return [n for n in names
+            if n in ANYWHERE_SKIP or n.endswith(".egg-info") or (top and n in TOP_LEVEL_SKIP)]
 
 
 def copy_repo(dest: Path) -> Path:
-    shutil.copytree(ROOT, dest, ignore=IGNORE)
+    """A copy of the checkout without generated files, for a workflow run that cannot touch this one."""
+    shutil.copytree(ROOT, dest, ignore=_skipped)
     return dest
 
 

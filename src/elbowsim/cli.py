@@ -17,6 +17,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from elbowsim import __version__
+from elbowsim.io.device import SHIMMER_CLOCK_HZ
 
 
 @dataclass(frozen=True)
@@ -108,7 +109,7 @@ def format_report(report: dict[str, Any]) -> str:
         row("device", report["device"] or "(no device prefix)")
     if report["ok"]:
         rate = report["sampling_rate_hz"]
-        row("sampling rate", f"{rate:.6g} Hz (32768/{round(32768 / rate)})")
+        row("sampling rate", f"{rate:.6g} Hz ({SHIMMER_CLOCK_HZ:g}/{round(SHIMMER_CLOCK_HZ / rate)})")
         row("samples", f"{report['n_samples']} ({report['duration_s']:.3f} s)")
         row("start time", report["start_time"] or "unknown (the clock counts from power-on)")
     for i, channel in enumerate(report["channels"]):
@@ -161,7 +162,7 @@ def _register_builtin_subcommands() -> None:
             _configure_inspect,
             _run_inspect,
         )
-    # elbowsim simulate-demo (owned by src/elbowsim/demo.py)
+    # elbowsim simulate-demo (defined in elbowsim.synthetic.demo)
     if "simulate-demo" not in SUBCOMMANDS:
         from elbowsim.synthetic import demo
 

@@ -1,7 +1,10 @@
-"""Validate config/config.yaml against its JSON schema, before any job runs.
+"""The one check of config/config.yaml: its JSON schema, then the rules across keys a schema cannot express.
 
-Errors name the key (dotted path), the value and what is allowed, so a user can fix the file without
-reading the schema. Defaults from the schema are filled in.
+``validate_config`` returns the configuration with the schema's defaults filled in; the stages' settings
+(``EmgSettings.from_config``, ``ModelSettings.from_config``, ``criterion_from_config``) only build typed
+objects from that dictionary. Every problem is reported once, naming the key, the value and what is
+allowed, so a user can fix the file without reading the schema. The sheets (``io/sheets.py``) use the same
+messages through ``elbowsim.io.schema``.
 """
 
 from __future__ import annotations
@@ -11,11 +14,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import jsonschema
-import yaml
-
-SCHEMA_PATH = Path(__file__).resolve().parents[2] / "workflow" / "schemas" / "config.schema.yaml"
-
+from elbowsim.io.schema import SCHEMA_PATH, dotted_key, fill_defaults, load_schema, schema_problems
 
 INVALID = ("the configuration (config/config.yaml with any --configfile / --config overrides) is invalid; "
            "fix these keys:\n  - ")
@@ -25,143 +24,127 @@ class ConfigError(ValueError):
     """config/config.yaml has a value the pipeline cannot use."""
 
 
-def _dotted(path: Any) -> str:
-    parts = []
-    for p in path:
-        parts.append(f"[{p}]" if isinstance(p, int) else ("." if parts else "") + str(p))
-    return "".join(parts) or "(top level)"
-
-
-def _allowed(error: jsonschema.ValidationError) -> str:
-    s = error.schema if isinstance(error.schema, Mapping) else {}
-    v = error.validator
-    if v == "enum":
-        return f"one of {s['enum']}"
-    if v in ("minimum", "maximum", "exclusiveMinimum", "exclusiveMaximum"):
-        words = {"minimum": ">=", "maximum": "<=", "exclusiveMinimum": ">", "exclusiveMaximum": "<"}
-        return f"a number {words[v]} {s[v]}"
-    if v == "type":
-        return f"of type {s['type']}"
-    if v == "additionalProperties":
-        allowed = sorted(s.get("properties", {}))
-        return f"only the keys {allowed}" if allowed else "no other keys"
-    if v == "required":
-        return f"the keys {s['required']}"
-    if v == "contains":
-        return f"a list containing {s['contains'].get('const', s['contains'])}"
-    return f"{v} {error.validator_value}"
-
-
-def _format(error: jsonschema.ValidationError) -> str:
-    key = _dotted(error.absolute_path)
-    value = error.instance
-    shown = value if not isinstance(value, (dict, list)) or len(str(value)) < 80 else type(value).__name__
-    return f"config key {key}: got {shown!r}; allowed: {_allowed(error)} ({error.message})"
-
-
-def _fill_defaults(instance: Any, schema: Mapping[str, Any]) -> None:
-    if not isinstance(instance, dict):
-        return
-    for name, sub in schema.get("properties", {}).items():
-        if name not in instance and "default" in sub:
-            instance[name] = copy.deepcopy(sub["default"])
-        if name in instance:
-            _fill_defaults(instance[name], sub)
-    extra = schema.get("additionalProperties")
-    if isinstance(extra, Mapping):
-        for name, value in instance.items():
-            if name not in schema.get("properties", {}):
-                _fill_defaults(value, extra)
-
-
-def load_schema(path: Path = SCHEMA_PATH) -> dict[str, Any]:
-    with open(path) as fh:
-        return yaml.safe_load(fh)
-
-
 def validate_config(config: Mapping[str, Any], schema_path: Path = SCHEMA_PATH,
                     base_dir: Path | None = None) -> dict[str, Any]:
-    """Return a copy of ``config`` with defaults filled; raise ConfigError listing every problem.
+    """Return a copy of ``config`` with defaults filled; raise ConfigError listing every problem once.
 
-    ``base_dir``: when given, the cohorts' raw folders and sheets must exist relative to it.
+    ``base_dir``: when given, the cohorts' raw folders and sheets and a geometry table must exist
+    relative to it. The rules across keys run only on a configuration the schema accepts, so a bad value
+    is never reported twice.
     """
-    schema = load_schema(schema_path)
-    # Resolve local $refs against the schema itself.
-    validator = jsonschema.Draft202012Validator(schema)
-    errors = sorted(validator.iter_errors(config), key=lambda e: list(map(str, e.absolute_path)))
-    problems = [_format(e) for e in errors]
+    schema = load_schema(Path(schema_path))
+    problems = [f"config key {dotted_key(p.path)}: {p.message}" for p in schema_problems(config, schema)]
     if problems:
         raise ConfigError(INVALID + "\n  - ".join(problems))
-    filled = copy.deepcopy(dict(config))
-    _fill_defaults(filled, schema)
-    problems = _cross_checks(filled, base_dir)
-    if not problems:
-        problems = _library_checks(filled, base_dir)
+    filled = fill_defaults(copy.deepcopy(dict(config)), schema)
+    problems = [f"config key {key}: {text}" for key, text in _cross_checks(filled, base_dir)]
     if problems:
         raise ConfigError(INVALID + "\n  - ".join(problems))
     return filled
 
 
-def _library_checks(config: dict[str, Any], base_dir: Path | None) -> list[str]:
-    """The stages' own settings checks (e.g. an RMS window of at least 3 samples at each cohort's rate),
-    run here so a bad value stops the run before any job instead of failing inside every job."""
-    from elbowsim.emg.settings import EmgSettings
-    from elbowsim.model.settings import ModelSettings
-    from elbowsim.optimise.criteria import criterion_from_config
-
-    problems: list[str] = []
-    checks = [lambda: ModelSettings.from_config(config["model"], base_dir=base_dir)]
-    checks += [lambda i=i, c=c: criterion_from_config(c, where=f"criteria[{i}]")
-               for i, c in enumerate(config["criteria"])]
-    checks += [lambda name=name, c=c: EmgSettings.from_config(config["emg"], c, cohort_name=name)
-               for name, c in config["cohorts"].items()]
-    for check in checks:
-        try:
-            check()
-        except ValueError as error:
-            problems.append(f"config key {error}" if not str(error).startswith("config key") else str(error))
+def _cross_checks(config: dict[str, Any], base_dir: Path | None) -> list[tuple[str, str]]:
+    problems = _model_checks(config["model"], base_dir)
+    # With a bad model.active_muscles, the channel maps are not compared with it (one mistake, one message).
+    active = None if problems else config["model"]["active_muscles"]
+    known = sorted(config["cohorts"])
+    for name in config["run_cohorts"]:
+        if name not in config["cohorts"]:
+            problems.append(("run_cohorts", f"{name!r} is not a cohort (defined: {known}); add its block under "
+                                            "cohorts or remove it"))
+    for name, cohort in config["cohorts"].items():
+        problems += _cohort_checks(name, cohort, active, base_dir)
+    problems += _rate_checks(config["emg"], config["cohorts"])
     return problems
 
 
-def _cross_checks(config: dict[str, Any], base_dir: Path | None) -> list[str]:
-    problems: list[str] = []
-    model = config["model"]
-    muscles = model.get("muscles", {})
-    for name in model.get("active_muscles", []):
-        if name not in muscles:
-            problems.append(f"config key model.active_muscles: {name!r} has no entry under model.muscles "
-                            f"(defined: {sorted(muscles)}); add its parameters or remove it")
-        elif model.get("geometry", {}).get("source") == "pigeon" and "pigeon_coefficients" not in muscles[name]:
-            problems.append(f"config key model.muscles.{name}.pigeon_coefficients: missing, but "
-                            "model.geometry.source is 'pigeon'; give the six coefficients or use a table")
-    if model.get("geometry", {}).get("source") == "table" and not model["geometry"].get("table"):
-        problems.append("config key model.geometry.table: required when model.geometry.source is 'table' "
-                        "(a CSV with angle_deg, muscle, moment_arm_m, mt_length_m)")
-    band = config["emg"].get("bandpass", {})
-    run = config.get("run_cohorts") or []
-    for name in run:
-        if name not in config["cohorts"]:
-            problems.append(f"config key run_cohorts: {name!r} is not a cohort (defined: {sorted(config['cohorts'])})")
-    for name, cohort in config["cohorts"].items():
-        key = f"cohorts.{name}"
-        nyquist = cohort["sampling_rate_hz"] / 2
-        if band.get("high_hz", 0) >= nyquist:
-            problems.append(f"config key emg.bandpass.high_hz: {band['high_hz']} Hz is not below the Nyquist "
-                            f"frequency {nyquist} Hz of cohort {name!r}; lower it")
-        if band.get("low_hz", 0) >= band.get("high_hz", 0):
-            problems.append(f"config key emg.bandpass.low_hz: {band['low_hz']} must be below high_hz {band['high_hz']}")
-        unknown = sorted(set(cohort["channel_map"]) - set(model.get("active_muscles", [])))
-        if unknown:
-            problems.append(f"config key {key}.channel_map: muscles {unknown} are not in model.active_muscles "
-                            f"{model.get('active_muscles')}; rename them or add them to the model")
-        if cohort.get("segmentation") == "motion" and not cohort.get("motion_channel"):
-            problems.append(f"config key {key}.motion_channel: required when {key}.segmentation is 'motion'")
-        if cohort.get("segmentation") == "events" and not cohort.get("events_file"):
-            problems.append(f"config key {key}.events_file: required when {key}.segmentation is 'events'")
-        if base_dir is not None:
-            for field in ("raw_dir", "participants", "trials"):
-                path = base_dir / cohort[field]
-                if not path.exists():
-                    problems.append(f"config key {key}.{field}: {cohort[field]!r} does not exist "
-                                    f"(relative to {base_dir}); create it or fix the path")
+def _model_checks(model: dict[str, Any], base_dir: Path | None) -> list[tuple[str, str]]:
+    muscles, active = model["muscles"], model["active_muscles"]
+    undefined = [name for name in active if name not in muscles]
+    if undefined:
+        return [("model.active_muscles", f"{undefined} have no entry under model.muscles (defined: "
+                                         f"{sorted(muscles)}); add their parameters or remove them")]
+    geometry = model["geometry"]
+    if geometry["source"] != "table" or base_dir is None:
+        return []
+    from elbowsim.model.geometry import GeometryTable, GeometryTableError
+
+    path = Path(geometry["table"])
+    path = path if path.is_absolute() else Path(base_dir) / path
+    if not path.is_file():
+        return [("model.geometry.table", f"{geometry['table']!r} does not exist (relative to {base_dir}); "
+                                         "create it or fix the path")]
+    try:
+        table = GeometryTable.from_csv(path, consistency_tolerance_m=geometry["table_tolerance_m"])
+    except GeometryTableError as error:
+        return [("model.geometry.table", str(error))]
+    absent = [name for name in active if name not in table.curves]
+    if absent:
+        return [("model.geometry.table", f"{path} has no rows for active muscle(s) {absent} (it has "
+                                         f"{list(table.curves)}); add them or edit model.active_muscles")]
+    return []
+
+
+def _cohort_checks(name: str, cohort: dict[str, Any], active: list[str] | None,
+                   base_dir: Path | None) -> list[tuple[str, str]]:
+    from elbowsim.emg.settings import motion_kind
+    from elbowsim.io.device import EXG_GAINS
+
+    key = f"cohorts.{name}"
+    problems = []
+    if cohort["gain"] is not None and cohort["gain"] not in EXG_GAINS:
+        problems.append((f"{key}.gain", f"got {cohort['gain']!r}; allowed: one of the Shimmer3 ExG gains "
+                                        f"{list(EXG_GAINS)}, or null for CAL exports"))
+    unknown = [m for m in cohort["channel_map"] if active is not None and m not in active]
+    if unknown:
+        problems.append((f"{key}.channel_map", f"muscles {unknown} are not in model.active_muscles {active}; "
+                                               "rename them or add them to the model"))
+    seen: dict[tuple[str, str], str] = {}
+    for muscle, ref in cohort["channel_map"].items():
+        where = (ref["unit"], ref["channel"])
+        if where in seen:
+            problems.append((f"{key}.channel_map.{muscle}", f"unit {where[0]} channel {where[1]} is already "
+                                                            f"mapped to {seen[where]}; each muscle needs its own "
+                                                            "channel"))
+        seen.setdefault(where, muscle)
+    motion = cohort["motion_channel"]
+    if motion is not None and motion_kind(motion["channel"]) is None:
+        problems.append((f"{key}.motion_channel.channel", f"got {motion['channel']!r}; allowed: an accelerometer "
+                                                          "(Accel_*) or gyroscope (Gyro_*) channel stem"))
+    if base_dir is not None:
+        for field in ("raw_dir", "participants", "trials"):
+            if not (Path(base_dir) / cohort[field]).exists():
+                problems.append((f"{key}.{field}", f"{cohort[field]!r} does not exist (relative to {base_dir}); "
+                                                   "create it or fix the path"))
+    return problems
+
+
+def _rate_checks(emg: dict[str, Any], cohorts: dict[str, Any]) -> list[tuple[str, str]]:
+    """Limits that depend on each cohort's sampling rate: one message per key, naming every cohort."""
+    from elbowsim.emg.settings import rms_window_samples
+
+    band, notch, window = emg["bandpass"], emg["notch"], emg["rms_window_s"]
+    rates = {name: float(c["sampling_rate_hz"]) for name, c in cohorts.items()}
+
+    def at(names: list[str]) -> str:
+        return ", ".join(f"{n} ({rates[n]:g} Hz)" for n in names)
+
+    problems = []
+    high_over = [n for n, fs in rates.items() if band["high_hz"] >= fs / 2]
+    if high_over:
+        lowest = min(rates[n] for n in high_over)
+        problems.append(("emg.bandpass.high_hz", f"{band['high_hz']:g} Hz is not below the Nyquist frequency of "
+                                                 f"cohort(s) {at(high_over)}; use less than {lowest / 2:g} Hz"))
+    elif band["low_hz"] >= band["high_hz"]:
+        problems.append(("emg.bandpass.low_hz", f"{band['low_hz']:g} Hz must be below emg.bandpass.high_hz "
+                                                f"({band['high_hz']:g} Hz)"))
+    mains_over = [n for n, fs in rates.items() if notch["mains_hz"] >= fs / 2]
+    if notch["enabled"] and mains_over:
+        problems.append(("emg.notch.mains_hz", f"{notch['mains_hz']:g} Hz is not below the Nyquist frequency of "
+                                               f"cohort(s) {at(mains_over)}; disable the notch (emg.notch.enabled)"))
+    short = [n for n, fs in rates.items() if rms_window_samples(window, fs) < 3]
+    if short:
+        need = 3 / min(rates[n] for n in short)
+        problems.append(("emg.rms_window_s", f"{window:g} s is fewer than 3 samples at cohort(s) {at(short)}; "
+                                             f"use at least {need:.4g} s"))
     return problems

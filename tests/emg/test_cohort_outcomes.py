@@ -7,6 +7,7 @@ import pandas as pd
 import pytest
 import yaml
 
+from elbowsim.emg import chain, cycles, participant, trial
 from elbowsim.emg.cohort import (
     ParticipantOutcome,
     concat_usable,
@@ -18,6 +19,7 @@ from elbowsim.emg.cohort import (
 )
 from elbowsim.emg.participant import TABLE_COLUMNS
 from elbowsim.emg.settings import EmgSettings
+from elbowsim.io import recording, timebase
 from elbowsim.io.sheets import read_trials
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -76,3 +78,56 @@ def test_missing_mvc_trial_makes_the_participant_unusable_with_the_reason():
     good = process_participant_outcome("H01", trials[trials["participant"] == "H01"], HOSTILE, settings,
                                        model_time)
     assert good.usable and len(good.tables["summary"]) == 201 * 3
+
+
+def _hostile_h01():
+    config = yaml.safe_load((ROOT / "config/scenarios/hostile.yaml").read_text())["cohorts"]["demo-hostile"]
+    emg = yaml.safe_load((ROOT / "config/config.yaml").read_text())["emg"]
+    settings = EmgSettings.from_config(emg, config, cohort_name="demo-hostile")
+    trials = read_trials(HOSTILE / "trials.csv", HOSTILE)
+    return trials[trials["participant"] == "H01"], settings, np.linspace(0, 2, 201)
+
+
+@pytest.mark.skipif(not HOSTILE.exists(), reason="the hostile demo cohort is not in this checkout")
+def test_a_damaged_export_makes_the_participant_unusable_naming_the_file(tmp_path):
+    rows, settings, model_time = _hostile_h01()
+    for file in rows["file"]:
+        target = tmp_path / file
+        target.parent.mkdir(parents=True, exist_ok=True)
+        target.write_bytes((HOSTILE / file).read_bytes())
+    damaged = tmp_path / rows["file"].iloc[-1]
+    damaged.write_bytes(b"this is not a Shimmer export\n")
+    outcome = process_participant_outcome("H01", rows, tmp_path, settings, model_time)
+    assert not outcome.usable
+    assert str(damaged) in outcome.reason and "no Shimmer header" in outcome.reason
+
+
+@pytest.mark.skipif(not HOSTILE.exists(), reason="the hostile demo cohort is not in this checkout")
+@pytest.mark.parametrize("error", [recording.ShimmerFormatError, timebase.TimebaseError,
+                                   trial.TrialAssemblyError, cycles.SegmentationError, participant.EmgDataError,
+                                   chain.SignalError])
+def test_each_data_error_makes_the_participant_unusable(monkeypatch, error):
+    rows, settings, model_time = _hostile_h01()
+
+    def broken(*args, **kwargs):
+        raise error("the signal cannot be used")
+
+    monkeypatch.setattr(chain, "filtered", broken)
+    outcome = process_participant_outcome("H01", rows, HOSTILE, settings, model_time)
+    assert not outcome.usable
+    assert outcome.reason.startswith("participant H01, trial MVC-biceps: the signal cannot be used")
+
+
+@pytest.mark.skipif(not HOSTILE.exists(), reason="the hostile demo cohort is not in this checkout")
+@pytest.mark.parametrize("error", [KeyError, TypeError, ValueError, IndexError])
+def test_a_bug_fails_loudly_instead_of_marking_the_participant_unusable(monkeypatch, error):
+    rows, settings, model_time = _hostile_h01()
+
+    def buggy(*args, **kwargs):
+        raise error("a programming error")
+
+    monkeypatch.setattr(chain, "envelope_from_filtered", buggy)
+    with pytest.raises(error, match="a programming error") as raised:
+        process_participant_outcome("H01", rows, HOSTILE, settings, model_time)
+    assert raised.type is error  # not re-wrapped with participant context as if it were bad data
+    assert raised.traceback[-1].name == "buggy"

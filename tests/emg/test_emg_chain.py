@@ -12,7 +12,7 @@ import yaml
 from scipy import signal
 
 from elbowsim.emg import chain as emg
-from elbowsim.emg.settings import EmgSettings, EmgSettingsError
+from elbowsim.emg.settings import EmgSettings
 from elbowsim.io.shimmer import read_export
 from tests.shared_fixtures import REAL
 
@@ -205,50 +205,6 @@ def test_settings_from_the_project_config() -> None:
     assert s.muscles == ("biceps", "brachioradialis", "triceps") and s.gain == 12
 
 
-@pytest.mark.parametrize("where, change, message", [
-    ("emg", {"bandpass": {"low_hz": 20, "high_hz": 130, "order_per_pass": 4}},
-     r"emg\.bandpass\.high_hz: must be below Nyquist \(128 Hz at 256 Hz\)"),
-    ("emg", {"bandpass": {"low_hz": 120, "high_hz": 100, "order_per_pass": 4}}, r"emg\.bandpass\.low_hz"),
-    ("emg", {"bandpass": {"low_hz": -1, "high_hz": 100, "order_per_pass": 4}}, r"emg\.bandpass\.low_hz: must be > 0"),
-    ("emg", {"bandpass": {"low_hz": 20, "high_hz": 100, "order_per_pass": 2.5}}, r"emg\.bandpass\.order_per_pass"),
-    ("emg", {"rms_edge": "zeros"}, r"emg\.rms_edge"),
-    ("emg", {"rms_window_s": 0.005}, r"emg\.rms_window_s: .* fewer than 3 samples"),
-    ("emg", {"rms_window_s": "0.1"}, r"emg\.rms_window_s: must be a finite number"),
-    ("emg", {"notch": {"enabled": True, "mains_hz": 50, "quality_factor": 0, "harmonics": True}},
-     r"emg\.notch\.quality_factor"),
-    ("emg", {"remove_dc": "yes"}, r"emg\.remove_dc: must be true or false"),
-    ("emg", {"n_cycles": 0}, r"emg\.n_cycles"),
-    ("emg", {"cycle_period_s": -2}, r"emg\.cycle_period_s"),
-    ("cohort", {"mvc_method": "max"}, r"cohorts\.demo\.mvc_method"),
-    ("cohort", {"mvc_plateau_s": 0}, r"cohorts\.demo\.mvc_plateau_s"),
-    ("cohort", {"segmentation": "video"}, r"cohorts\.demo\.segmentation"),
-    ("cohort", {"segmentation": "events", "events_file": None}, r"cohorts\.demo\.events_file"),
-    ("cohort", {"motion_channel": None}, r"cohorts\.demo\.motion_channel"),
-    ("cohort", {"motion_channel": {"unit": "A", "channel": "Battery"}}, r"cohorts\.demo\.motion_channel\.channel"),
-    ("cohort", {"gain": 5}, r"cohorts\.demo\.gain"),
-    ("cohort", {"sampling_rate_hz": None}, r"cohorts\.demo\.sampling_rate_hz: missing"),
-    ("cohort", {"emg_delay_s": 0.5}, r"cohorts\.demo\.emg_delay_s"),
-    ("cohort", {"channel_map": {"biceps": {"unit": "A"}}}, r"cohorts\.demo\.channel_map\.biceps"),
-    ("cohort", {"channel_map": {"biceps": {"unit": "A", "channel": "X"}, "triceps": {"unit": "A", "channel": "X"}}},
-     r"cohorts\.demo\.channel_map\.triceps: .* already mapped to biceps"),
-])
-def test_bad_settings_raise_naming_the_key(where: str, change: dict, message: str) -> None:
-    cfg = config()
-    emg_section, cohort = copy.deepcopy(cfg["emg"]), copy.deepcopy(cfg["cohorts"]["demo"])
-    (emg_section if where == "emg" else cohort).update(change)
-    with pytest.raises(EmgSettingsError, match=message):
-        EmgSettings.from_config(emg_section, cohort, cohort_name="demo")
-
-
-def test_nyquist_follows_the_cohort_rate() -> None:
-    cfg = config()
-    cohort = dict(cfg["cohorts"]["demo"], sampling_rate_hz=512)
-    s = EmgSettings.from_config(dict(cfg["emg"], bandpass={"low_hz": 20, "high_hz": 200, "order_per_pass": 4}), cohort)
-    assert s.bandpass_high_hz == 200
-    with pytest.raises(EmgSettingsError, match=r"Nyquist \(64 Hz at 128 Hz\)"):
-        EmgSettings.from_config(cfg["emg"], dict(cohort, sampling_rate_hz=128))
-
-
 # ---- the real EMG fixture -----------------------------------------------------------------------------
 
 def test_dc_removal_on_the_real_emg_export() -> None:
@@ -319,6 +275,36 @@ def test_moving_rms_is_exact_on_a_one_hour_signal_with_offset_and_dynamic_range(
     # Windows holding only zeros give exactly 0 (no rounding residue from a running sum).
     inner_zero = slice(3 * q + 12, n - 12)
     assert np.all(got[inner_zero] == 0.0)
+
+
+def test_a_plain_cumulative_sum_would_fail_the_one_hour_accuracy_test() -> None:
+    # The test above has teeth: on its quiet stretch the textbook cumsum-difference misses 1e-12 by far.
+    n, q, w = int(3600 * FS), int(3600 * FS) // 4, 25
+    rng = np.random.default_rng(11)
+    x = np.concatenate([1000.0 + 0.2 * rng.standard_normal(q), 50.0 * rng.standard_normal(q),
+                        1e-3 * rng.standard_normal(q), np.zeros(n - 3 * q)])
+    total = np.concatenate(([0.0], np.cumsum(x * x)))
+    quiet = np.arange(2 * q + 20, 2 * q + 400)
+    naive = np.sqrt((total[quiet + 13] - total[quiet - 12]) / w)
+    exact = direct_rms(x, w, "shortened", quiet)
+    assert np.max(np.abs(naive / exact - 1)) > 1e-6
+    np.testing.assert_allclose(emg.moving_rms(x, FS, 0.1, "shortened")[quiet], exact, rtol=1e-12, atol=0)
+
+
+@pytest.mark.parametrize("fs", [256.0, 512.0, 1024.0])
+@pytest.mark.parametrize("edge", ["shortened", "nan", "reflect"])
+def test_moving_rms_other_windows_and_lengths_against_a_direct_loop(fs: float, edge: str) -> None:
+    # Window lengths from 3 to ~200 samples, signal lengths around multiples of the window (block edges).
+    rng = np.random.default_rng(int(fs))
+    for window_s in (3 / fs, 0.05, 0.1, 0.2):
+        w = emg.rms_window_samples(window_s, fs)
+        for n in (w, w + 1, 2 * w - 1, 2 * w, 3 * w + 2, 1000):
+            x = rng.standard_normal(n) * np.exp(rng.uniform(-20, 20, n))  # 17 decades of amplitude
+            got = emg.moving_rms(x, fs, window_s, edge)
+            expected = direct_rms(x, w, edge, np.arange(n))
+            assert np.array_equal(np.isnan(got), np.isnan(expected))
+            ok = ~np.isnan(expected)
+            np.testing.assert_allclose(got[ok], expected[ok], rtol=1e-12, atol=0)
 
 
 @pytest.mark.parametrize("edge", ["shortened", "nan", "reflect"])

@@ -1,11 +1,14 @@
 """Cohort sheets are checked with messages naming sheet and line; tables are written atomically."""
 
+from pathlib import Path
+
 import pandas as pd
 import pytest
 
 from elbowsim.io.sheets import SheetError, read_participants, read_trials
 from elbowsim.io.tables import read_table, write_table
 
+REPO = Path(__file__).resolve().parents[2]
 PEOPLE = "participant,age_years,sex,height_m,mass_kg,dominant_arm\nP01,30,f,1.70,60,right\nP02,25,m,1.85,80,left\n"
 
 
@@ -17,13 +20,51 @@ def _write(tmp_path, name, text):
 
 def test_participants_sheet_parsed_and_checked(tmp_path):
     people = read_participants(_write(tmp_path, "p.csv", PEOPLE))
-    assert people["mass_kg"].tolist() == [60.0, 80.0]
+    assert people["mass_kg"].tolist() == [60.0, 80.0] and people["age_years"].tolist() == [30.0, 25.0]
     with pytest.raises(SheetError, match="appear more than once"):
         read_participants(_write(tmp_path, "d.csv", PEOPLE + "P01,30,f,1.70,60,right\n"))
     with pytest.raises(SheetError, match="is it in cm"):
         read_participants(_write(tmp_path, "cm.csv", PEOPLE.replace("1.70", "170")))
     with pytest.raises(SheetError, match=r"missing columns \['mass_kg'\]"):
         read_participants(_write(tmp_path, "m.csv", "participant,age_years,sex,height_m,dominant_arm\n"))
+
+
+def test_the_shipped_sheets_are_accepted():
+    for cohort in ("demo", "demo-hostile"):
+        raw = REPO / "data" / "raw" / cohort
+        people = read_participants(raw / "participants.csv")
+        trials = read_trials(raw / "trials.csv", raw, people)
+        assert len(people) == len((raw / "participants.csv").read_text().splitlines()) - 1
+        assert set(trials["kind"]) == {"mvc", "task"}
+
+
+@pytest.mark.parametrize(("old", "new", "expected"), [
+    ("P02,25,m,1.85,80,left", "P02,25,m,1.85,80,up",
+     "line 3, column 'dominant_arm': got 'up'; allowed: one of ['right', 'left', "),
+    ("P02,25,m,1.85,80,left", "P02,25,m,1.85,eighty,left",
+     "line 3, column 'mass_kg': got 'eighty'; allowed: a number >= 20 and <= 300"),
+    ("P02,25,m,1.85,80,left", "P02,25,m,1.85,,left", "line 3, column 'mass_kg': got ''; allowed: a number"),
+    ("P02,25,m,1.85,80,left", "P 02,25,m,1.85,80,left",
+     "line 3, column 'participant': got 'P 02'; allowed: a string matching the pattern ^[A-Za-z0-9_-]+$"),
+    ("P01,30,f,1.70,60,right", "P01,-3,f,1.70,60,right", "line 2, column 'age_years': got -3.0; allowed: a number >= 0"),
+    ("P01,30,f,1.70,60,right", "P01,30,female,1.70,60,right", "line 2, column 'sex': got 'female'; allowed: one of"),
+])
+def test_a_bad_participant_cell_gives_one_message_naming_file_line_column_value(tmp_path, old, new, expected):
+    path = _write(tmp_path, "p.csv", PEOPLE.replace(old, new))
+    with pytest.raises(SheetError) as info:
+        read_participants(path)
+    head, *items = str(info.value).split("\n  - ")
+    assert head == f"{path}: fix these cells:" and len(items) == 1, items
+    assert items[0].startswith(expected), items[0]
+
+
+def test_every_bad_cell_is_listed_once(tmp_path):
+    text = PEOPLE.replace("1.70,60", "170,6").replace("80,left", "80,sinister")
+    with pytest.raises(SheetError) as info:
+        read_participants(_write(tmp_path, "p.csv", text))
+    items = str(info.value).split("\n  - ")[1:]
+    assert [i.split(":")[0] for i in items] == ["line 2, column 'height_m'", "line 2, column 'mass_kg'",
+                                                "line 3, column 'dominant_arm'"]
 
 
 def test_trials_sheet_names_line_and_file(tmp_path):
@@ -33,10 +74,14 @@ def test_trials_sheet_names_line_and_file(tmp_path):
     people = read_participants(_write(tmp_path, "p.csv", PEOPLE))
     ok = read_trials(_write(tmp_path, "t.csv", header + "P01,task,task,,A,a.csv\n"), tmp_path / "raw", people)
     assert ok["file"].tolist() == ["a.csv"]
-    with pytest.raises(SheetError, match=r"line 2: file 'b.csv' not found"):
+    with pytest.raises(SheetError, match=r"t2.csv: fix these cells:\n  - line 2, column 'file': 'b.csv' not found"):
         read_trials(_write(tmp_path, "t2.csv", header + "P01,task,task,,A,b.csv\n"), tmp_path / "raw")
-    with pytest.raises(SheetError, match=r"line 2: an mvc trial needs its muscle"):
+    with pytest.raises(SheetError, match=r"line 2, column 'muscle': got ''; allowed: a non-empty string \(an mvc "
+                                         r"trial needs its muscle"):
         read_trials(_write(tmp_path, "t3.csv", header + "P01,mvc,mvc,,A,a.csv\n"), tmp_path / "raw")
+    with pytest.raises(SheetError, match=r"line 3, column 'kind': got 'rest'; allowed: one of \['mvc', 'task'\]"):
+        read_trials(_write(tmp_path, "t5.csv", header + "P01,task,task,,A,a.csv\nP01,r,rest,,A,a.csv\n"),
+                    tmp_path / "raw")
     with pytest.raises(SheetError, match=r"participants \['P09'\] are not in the participants sheet"):
         read_trials(_write(tmp_path, "t4.csv", header + "P09,task,task,,A,a.csv\n"), tmp_path / "raw", people)
 

@@ -1,4 +1,5 @@
-"""The frames table from the default configuration, the joint moment, and config validation."""
+"""The frames table from the default configuration, the joint moment, and the model's own checks (the
+configuration's are in tests/test_config_validation.py)."""
 
 import copy
 import math
@@ -11,9 +12,9 @@ import yaml
 
 from elbowsim.model.anthropometrics import scaled_forearm_segment
 from elbowsim.model.frames import FRAME_COLUMNS, compute_frames
-from elbowsim.model.settings import ModelConfigError, ModelSettings
 from elbowsim.model.geometry import GeometryTableError, pigeon_mt_length_m
 from elbowsim.model.moment import required_moment_Nm
+from elbowsim.model.settings import ModelConfigError, ModelSettings
 from elbowsim.optimise.problem import Problem
 
 REPO = Path(__file__).resolve().parents[2]
@@ -197,41 +198,6 @@ def test_table_geometry_reproduces_pigeon(model_section, frames, tmp_path):
     settings = ModelSettings.from_config(section, base_dir=tmp_path)
     with pytest.raises(GeometryTableError, match=r"short.csv: muscle 'biceps' is tabulated for 0-90 deg"):
         compute_frames(settings, MASS, HEIGHT)
-
-
-BAD_VALUES = [
-    ("force_velocity.c", -1, "model.force_velocity.c: must be > 0, got -1"),
-    ("force_velocity.v0_L0_per_s", 0, "model.force_velocity.v0_L0_per_s: must be > 0"),
-    ("force_velocity.eccentric", "printed", "model.force_velocity.eccentric: must be one of"),
-    ("force_velocity.eccentric_max", 0.9, "model.force_velocity.eccentric_max: must be > 1"),
-    ("n_frames", 1, "model.n_frames: must be an integer >= 2"),
-    ("n_frames", 20.5, "model.n_frames: must be an integer >= 2"),
-    ("dynamics", "static", "model.dynamics: must be one of"),
-    ("gravity_m_s2", "9.81", "model.gravity_m_s2: must be a finite number"),
-    ("motion.omega_rad_s", -3.14, "model.motion.omega_rad_s: must be > 0"),
-    ("motion.duration_s", KeyError, "model.motion.duration_s: missing"),
-    ("motion.speed", 1.0, "model.motion: unknown key(s) ['speed']"),
-    ("anthropometrics.mass_fraction", 1.5, "model.anthropometrics.mass_fraction: must be < 1"),
-    ("anthropometrics.hand_load_kg", -2, "model.anthropometrics.hand_load_kg: must be >= 0"),
-    ("anthropometrics.scaling", "median", "model.anthropometrics.scaling: must be one of"),
-    ("geometry.source", "opensim", "model.geometry.source: must be one of"),
-    ("geometry.source", "table", "model.geometry.table: must be the path of a CSV"),
-    ("active_muscles", ["biceps", "deltoid"], "model.active_muscles: ['deltoid'] not defined"),
-    ("active_muscles", ["biceps", "biceps"], "model.active_muscles: lists a muscle twice"),
-    ("active_muscles", [], "model.active_muscles: must be a non-empty list"),
-    ("muscles.biceps.max_isometric_force_N", 0, "model.muscles.biceps.max_isometric_force_N: must be > 0"),
-    ("muscles.triceps.pennation_deg", 95, "model.muscles.triceps.pennation_deg: must be < 90"),
-    ("muscles.triceps.pigeon_coefficients", [1, 2, 3], "model.muscles.triceps.pigeon_coefficients: must be a list of 6"),
-    ("muscles.biceps.tendon_slack_length_m", True, "model.muscles.biceps.tendon_slack_length_m: must be a finite"),
-    ("muscles.biceps.optimal_length", 0.1, "model.muscles.biceps: unknown key(s) ['optimal_length']"),
-]
-
-
-@pytest.mark.parametrize(("key", "value", "message"), BAD_VALUES, ids=[f"{k}={v!r}" for k, v, _ in BAD_VALUES])
-def test_bad_config_values_name_the_key(model_section, key, value, message):
-    with pytest.raises(ModelConfigError) as info:
-        ModelSettings.from_config(edited(model_section, key, value))
-    assert message in str(info.value)
 
 
 def test_missing_table_file_names_the_file(model_section, tmp_path):

@@ -12,9 +12,12 @@ from elbowsim.emg.chain import rms_window_samples
 from elbowsim.report.content import (
     certification_summary,
     ground_truth_recovery,
+    limitations_html,
     methods_html,
     provenance_html,
+    repeated_measures_html,
 )
+from elbowsim.report.notebook import file_checksums
 from elbowsim.workflow_lint import findings
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -94,3 +97,29 @@ def test_certification_summary_counts_frames_by_all_their_rows():
     table = certification_summary(pd.DataFrame(rows))
     assert table.to_dict("records") == [{"criterion": "k4", "n_frames": 3, "n_solved": 2, "n_infeasible": 1,
                                          "max_certified_gap": 3e-11}]
+
+
+def test_limitations_state_this_cohorts_sampling_and_synthetic_data():
+    cohort, emg = {"sampling_rate_hz": 256}, {"bandpass": {"high_hz": 100}}
+    text = limitations_html(cohort, emg)
+    assert "sampled at 256 Hz" in text and "(100 Hz) is 78 % of Nyquist" in text  # 100 / 128
+    assert text.count("<li>") == 5 and "SYNTHETIC" not in text
+    synthetic = limitations_html({**cohort, "synthetic": True}, emg)
+    assert synthetic.count("<li>") == 6 and synthetic.startswith("<ul><li>The data are SYNTHETIC")
+
+
+def test_repeated_measures_text_follows_the_configured_method():
+    assert "Friedman" in repeated_measures_html("friedman", 15) and "with 15 participants" in \
+        repeated_measures_html("friedman", 15)
+    assert "MixedLM" in repeated_measures_html("mixedlm", 15) and "Friedman" not in repeated_measures_html("mixedlm", 15)
+
+
+def test_file_checksums_name_files_relative_to_the_root(tmp_path):
+    (tmp_path / "raw").mkdir()
+    for name, text in (("b.csv", "2"), ("a.csv", "1")):
+        (tmp_path / "raw" / name).write_text(text)
+    rows = file_checksums([tmp_path / "raw" / "b.csv", tmp_path / "raw" / "a.csv"], root=tmp_path)
+    assert [r["file"] for r in rows] == ["raw/a.csv", "raw/b.csv"]
+    # sha256 of the one-byte file "1"
+    assert rows[0]["sha256"] == "6b86b273ff34fce19d6b804eff5a3f5747ada4eaa22f1d49c01e52ddb7875b4b"
+    assert file_checksums([tmp_path / "raw" / "a.csv"])[0]["file"] == str(tmp_path / "raw" / "a.csv")

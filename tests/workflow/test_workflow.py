@@ -9,18 +9,21 @@ from __future__ import annotations
 import filecmp
 import gzip
 import hashlib
+import json
 import os
 import re
 import shutil
 import signal
 import subprocess
 import time
+import zipfile
 from pathlib import Path
 
 import pandas as pd
 import pytest
 import yaml
 from bs4 import BeautifulSoup
+from docutils.core import publish_parts
 
 from tests.workflow_helpers import ROOT, SNAKEMAKE, copy_repo, planned_jobs, snakemake
 
@@ -96,6 +99,36 @@ def test_readme_figures_are_the_pipelines_figures(demo_run):
         shown = ROOT / "docs" / "figures" / f"{name}.png"
         assert filecmp.cmp(shown, work / "results/demo/figures" / f"{name}.png", shallow=False), (
             f"{shown} is stale: run `make readme-figures`")
+
+
+REPORT_CAPTIONS = ROOT / "workflow" / "report"
+
+
+def caption_text(html: str) -> str:
+    return " ".join(BeautifulSoup(html, "html.parser").get_text(" ").split())
+
+
+def test_snakemake_report_holds_every_figure_and_table_with_its_caption(demo_run, tmp_path):
+    work, _ = demo_run
+    snakemake(work, "--report", str(tmp_path / "report.zip"))
+    with zipfile.ZipFile(tmp_path / "report.zip") as archive:
+        page = archive.read("report/report.html").decode()
+        results = json.loads(re.search(r"var results = (\{.*\});", page).group(1))
+        figures = sorted(p.stem for p in (work / "results/demo/figures").glob("*.png"))
+        expected = {f"results/demo/figures/{name}.png": name for name in figures} | {
+            f"results/demo/comparison/{name}.csv": name for name in ("metrics", "solver_comparison", "claims")}
+        assert set(results) == set(expected)
+        for path, name in expected.items():
+            rst = (REPORT_CAPTIONS / f"{name}.rst").read_text()
+            want = caption_text(publish_parts(rst, writer="html")["body"])
+            assert want and want in caption_text(results[path]["caption"]), f"{path}: caption {name}.rst missing"
+            stored = archive.read(f"report/{results[path]['data_uri']}")
+            assert stored == (work / path).read_bytes(), f"{path} differs in the report"
+    # Every caption file is used (none is left over from a renamed output), and the description is shown.
+    assert {p.stem for p in REPORT_CAPTIONS.glob("*.rst")} == set(expected.values()) | {"workflow"}
+    description = caption_text(publish_parts((REPORT_CAPTIONS / "workflow.rst").read_text(),
+                                             writer="html")["body"])
+    assert description.split(".")[0] in page
 
 
 def key_numbers(work: Path) -> pd.DataFrame:

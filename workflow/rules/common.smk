@@ -3,6 +3,7 @@ from pathlib import Path
 
 from elbowsim.io.sheets import SheetError, read_participants, read_trials
 
+
 wildcard_constraints:
     cohort=r"[A-Za-z0-9_-]+",
     participant=r"[A-Za-z0-9_-]+",
@@ -70,8 +71,11 @@ def participant_activation_inputs(wildcards):
     """Per-participant model predictions, when the model is scaled per participant."""
     if not per_participant_model():
         return []
-    return expand("results/{cohort}/optimisation/participants/{participant}/activations.csv",
-                  cohort=wildcards.cohort, participant=participants(wildcards.cohort))
+    return expand(
+        "results/{cohort}/optimisation/participants/{participant}/activations.csv",
+        cohort=wildcards.cohort,
+        participant=participants(wildcards.cohort),
+    )
 
 
 def emg_params(wildcards):
@@ -129,6 +133,9 @@ def all_targets():
             f"results/{cohort}/comparison/metrics.csv",
             f"report/{cohort}/index.html",
         ]
-        targets += expand("results/{cohort}/emg/participants/{participant}/usable.ok",
-                          cohort=cohort, participant=participants(cohort))
+        targets += expand(
+            "results/{cohort}/emg/participants/{participant}/usable.ok",
+            cohort=cohort,
+            participant=participants(cohort),
+        )
     return targets

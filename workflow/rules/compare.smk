@@ -9,20 +9,26 @@ rule compare:
         cohort_summary="results/{cohort}/emg/cohort_summary.csv",
         participant_activations=participant_activation_inputs,
     output:
-        metrics=report("results/{cohort}/comparison/metrics.csv", caption="../report/metrics.rst",
-                       category="Tables"),
+        metrics=report(
+            "results/{cohort}/comparison/metrics.csv", caption="../report/metrics.rst", category="Tables"
+        ),
         criteria_tests="results/{cohort}/comparison/criteria_tests.csv",
-        solver_comparison=report("results/{cohort}/comparison/solver_comparison.csv",
-                                 caption="../report/solver_comparison.rst", category="Tables"),
-        claims=report("results/{cohort}/comparison/claims.csv", caption="../report/claims.rst", category="Tables"),
+        solver_comparison=report(
+            "results/{cohort}/comparison/solver_comparison.csv",
+            caption="../report/solver_comparison.rst",
+            category="Tables",
+        ),
+        claims=report(
+            "results/{cohort}/comparison/claims.csv", caption="../report/claims.rst", category="Tables"
+        ),
         claims_by_solver="results/{cohort}/comparison/claims_by_solver.csv",
-    params:
-        comparison=config.get("comparison", {}),
-        delay_s=lambda wc: cohort_config(wc.cohort)["emg_delay_s"],
-        participants=lambda wc: participants(wc.cohort) if per_participant_model() else [],
     log:
         "logs/{cohort}/comparison/compare.log",
     benchmark:
         "results/{cohort}/benchmarks/compare.tsv"
+    params:
+        comparison=config.get("comparison", {}),
+        delay_s=lambda wc: cohort_config(wc.cohort)["emg_delay_s"],
+        participants=lambda wc: participants(wc.cohort) if per_participant_model() else [],
     script:
         "../../scripts/compare.py"

@@ -2,6 +2,12 @@
 # then the cohort aggregates.
 
 
+# Quick checks and concatenation: on a cluster they run on the submitting host, not as jobs.
+localrules:
+    emg_participant_usable,
+    emg_cohort,
+
+
 rule emg_participant:
     input:
         raw=participant_raw_files,
@@ -13,15 +19,15 @@ rule emg_participant:
         mvc="results/{cohort}/emg/participants/{participant}/mvc.csv",
         qc="results/{cohort}/emg/participants/{participant}/qc.csv",
         status="results/{cohort}/emg/participants/{participant}/status.json",
+    log:
+        "logs/{cohort}/emg/{participant}.log",
+    benchmark:
+        "results/{cohort}/benchmarks/emg_participant/{participant}.tsv"
     params:
         settings=emg_params,
         raw_dir=lambda wc: cohort_config(wc.cohort)["raw_dir"],
         n_frames=config["model"]["n_frames"],
         duration_s=config["model"]["motion"]["duration_s"],
-    log:
-        "logs/{cohort}/emg/{participant}.log",
-    benchmark:
-        "results/{cohort}/benchmarks/emg_participant/{participant}.tsv"
     script:
         "../../scripts/emg_participant.py"
 

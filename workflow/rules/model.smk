@@ -8,13 +8,13 @@ rule model_frames:
     output:
         frames="results/{cohort}/model/frames.csv",
         anthropometrics="results/{cohort}/model/anthropometrics.json",
-    params:
-        model=config["model"],
-        participant=None,
     log:
         "logs/{cohort}/model/frames.log",
     benchmark:
         "results/{cohort}/benchmarks/model_frames.tsv"
+    params:
+        model=config["model"],
+        participant=None,
     script:
         "../../scripts/model_frames.py"
 
@@ -27,12 +27,12 @@ rule model_frames_participant:
     output:
         frames="results/{cohort}/model/participants/{participant}/frames.csv",
         anthropometrics="results/{cohort}/model/participants/{participant}/anthropometrics.json",
-    params:
-        model=config["model"],
-        participant=lambda wc: wc.participant,
     log:
         "logs/{cohort}/model/{participant}.log",
     benchmark:
         "results/{cohort}/benchmarks/model_frames_participant/{participant}.tsv"
+    params:
+        model=config["model"],
+        participant=lambda wc: wc.participant,
     script:
         "../../scripts/model_frames.py"

@@ -7,15 +7,15 @@ rule optimise:
     output:
         activations="results/{cohort}/optimisation/activations.csv",
         solver_info="results/{cohort}/optimisation/solver_info.json",
+    log:
+        "logs/{cohort}/optimisation/optimise.log",
+    benchmark:
+        "results/{cohort}/benchmarks/optimise.tsv"
     params:
         criteria=config["criteria"],
         methods=config["methods"],
         solvers=config.get("solvers", {}),
         muscles=config["model"]["active_muscles"],
-    log:
-        "logs/{cohort}/optimisation/optimise.log",
-    benchmark:
-        "results/{cohort}/benchmarks/optimise.tsv"
     script:
         "../../scripts/optimise.py"
 
@@ -26,14 +26,14 @@ rule optimise_participant:
     output:
         activations="results/{cohort}/optimisation/participants/{participant}/activations.csv",
         solver_info="results/{cohort}/optimisation/participants/{participant}/solver_info.json",
+    log:
+        "logs/{cohort}/optimisation/{participant}.log",
+    benchmark:
+        "results/{cohort}/benchmarks/optimise_participant/{participant}.tsv"
     params:
         criteria=config["criteria"],
         methods=config["methods"],
         solvers=config.get("solvers", {}),
         muscles=config["model"]["active_muscles"],
-    log:
-        "logs/{cohort}/optimisation/{participant}.log",
-    benchmark:
-        "results/{cohort}/benchmarks/optimise_participant/{participant}.tsv"
     script:
         "../../scripts/optimise.py"

@@ -1,5 +1,12 @@
 # The report: a papermill-executed notebook (figures + tables), rendered to HTML without code.
 
+
+# Rendering and aggregation only: on a cluster they run on the submitting host, not as jobs.
+localrules:
+    report_notebook,
+    report_html,
+
+
 rule report_notebook:
     input:
         unpack(report_inputs),
@@ -13,6 +20,10 @@ rule report_notebook:
             )
             for name in FIGURES
         ],
+    log:
+        "logs/{cohort}/report/notebook.log",
+    benchmark:
+        "results/{cohort}/benchmarks/report_notebook.tsv"
     params:
         cohort=lambda wc: {"name": wc.cohort, **cohort_config(wc.cohort)},
         emg=config["emg"],
@@ -28,10 +39,6 @@ rule report_notebook:
             str(Path(cohort_config(wc.cohort)["raw_dir"]) / f) for f in SHEETS[wc.cohort][1]["file"]
         ),
         figure_dir=lambda wc: f"results/{wc.cohort}/figures",
-    log:
-        "logs/{cohort}/report/notebook.log",
-    benchmark:
-        "results/{cohort}/benchmarks/report_notebook.tsv"
     script:
         "../../scripts/run_notebook.py"
 

@@ -1,5 +1,8 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
-description: elbowsim configuration (config/config.yaml); every key is documented in config/README.md
+description: >-
+  elbowsim configuration (config/config.yaml). Checked once, by elbowsim.config.validate_config, which also
+  fills the defaults given here and runs the checks across keys that a schema cannot express. Every key is
+  documented in config/README.md.
 type: object
 additionalProperties: false
 required: [cohorts, emg, model, criteria, methods]
@@ -10,24 +13,24 @@ $defs:
     additionalProperties: false
     required: [unit, channel]
     properties:
-      unit: {type: string, minLength: 1, description: unit label as in the trials sheet (e.g. A)}
-      channel: {type: string, minLength: 1, description: channel stem without device prefix and CAL/UNCAL suffix}
+      unit: {type: string, minLength: 1, description: "unit label as in the trials sheet (e.g. A)"}
+      channel: {type: string, minLength: 1, description: "channel stem without device prefix and CAL/UNCAL suffix (e.g. EMG_CH1_24BIT)"}
   muscle:
     type: object
     additionalProperties: false
-    required: [max_isometric_force_N, optimal_fibre_length_m, tendon_slack_length_m, pennation_deg, mt_length_at_0_m]
+    required: [max_isometric_force_N, optimal_fibre_length_m, tendon_slack_length_m, pennation_deg]
     properties:
-      max_isometric_force_N: {type: number, exclusiveMinimum: 0}
-      optimal_fibre_length_m: {type: number, exclusiveMinimum: 0}
-      tendon_slack_length_m: {type: number, minimum: 0}
-      pennation_deg: {type: number, minimum: 0, exclusiveMaximum: 90}
-      mt_length_at_0_m: {type: number, exclusiveMinimum: 0}
+      max_isometric_force_N: {type: number, exclusiveMinimum: 0, description: "maximal isometric force F0 (N)"}
+      optimal_fibre_length_m: {type: number, exclusiveMinimum: 0, description: "optimal fibre length L0 (m)"}
+      tendon_slack_length_m: {type: number, minimum: 0, description: "tendon slack length (m)"}
+      pennation_deg: {type: number, minimum: 0, exclusiveMaximum: 90, description: "pennation angle at L0 (deg)"}
+      mt_length_at_0_m: {type: number, exclusiveMinimum: 0, description: "musculotendon length at 0 deg (m); pigeon geometry"}
       pigeon_coefficients:
         type: array
         items: {type: number}
         minItems: 6
         maxItems: 6
-        description: Pigeon 1996 polynomial c0..c5 (mm; theta in degrees)
+        description: "Pigeon et al. 1996 polynomial c0..c5 of the moment arm (mm; theta in degrees); pigeon geometry"
 
 properties:
   run_cohorts:
@@ -44,60 +47,82 @@ properties:
       additionalProperties: false
       required: [raw_dir, participants, trials, sampling_rate_hz, channel_map]
       properties:
-        description: {type: string, default: ""}
-        synthetic: {type: boolean, default: false}
+        description: {type: string, default: "", description: free text shown in the report}
+        synthetic: {type: boolean, default: false, description: "true labels every output as synthetic data"}
         electrode_sites: {type: string, default: "", description: "electrode placement as reported in the methods (e.g. SENIAM sites, inter-electrode distance)"}
-        raw_dir: {type: string, description: folder of the raw exports (read-only)}
-        participants: {type: string, description: "participants sheet (CSV: participant, age_years, sex, height_m, mass_kg, dominant_arm)"}
-        trials: {type: string, description: "trials sheet (CSV: participant, trial, kind, muscle, unit, file)"}
-        sampling_rate_hz: {type: number, exclusiveMinimum: 0, description: expected rate; other rates are refused}
-        gain: {type: [number, "null"], enum: [1, 2, 3, 4, 6, 8, 12, null], default: null, description: ExG gain for UNCAL counts}
+        raw_dir: {type: string, minLength: 1, description: folder of the raw exports (read-only)}
+        participants: {type: string, minLength: 1, description: "participants sheet (CSV: participant, age_years, sex, height_m, mass_kg, dominant_arm)"}
+        trials: {type: string, minLength: 1, description: "trials sheet (CSV: participant, trial, kind, muscle, unit, file)"}
+        sampling_rate_hz: {type: number, exclusiveMinimum: 0, description: expected rate; files at another rate are refused}
+        gain: {type: [number, "null"], default: null, description: "ExG gain for UNCAL counts: one of the Shimmer3 ExG gains (elbowsim.io.device.EXG_GAINS) or null"}
         channel_map:
           type: object
           minProperties: 1
           additionalProperties: {$ref: "#/$defs/channel_ref"}
+          description: "muscle -> {unit, channel}; each muscle on its own channel"
         motion_channel:
-          oneOf:
-            - {type: "null"}
-            - {$ref: "#/$defs/channel_ref"}
+          type: [object, "null"]
+          additionalProperties: false
+          required: [unit, channel]
+          properties:
+            unit: {$ref: "#/$defs/channel_ref/properties/unit"}
+            channel: {$ref: "#/$defs/channel_ref/properties/channel"}
           default: null
+          description: "{unit, channel} of an Accel_* or Gyro_* channel, or null"
         segmentation: {type: string, enum: [events, motion, envelope], default: envelope}
-        events_file: {type: [string, "null"], default: null}
+        events_file: {type: [string, "null"], default: null, description: "CSV with columns participant, trial, cycle, start_s"}
         mvc_method: {type: string, enum: [peak, plateau], default: plateau}
-        mvc_plateau_s: {type: number, exclusiveMinimum: 0, default: 1.0}
-        emg_delay_s: {type: number, minimum: 0, maximum: 0.3, default: 0.05}
+        mvc_plateau_s: {type: number, exclusiveMinimum: 0, default: 1.0, description: plateau length (s)}
+        emg_delay_s: {type: number, minimum: 0, maximum: 0.3, default: 0.05, description: electromechanical delay (s)}
+      allOf:
+        - if: {required: [segmentation], properties: {segmentation: {const: motion}}}
+          then:
+            required: [motion_channel]
+            description: "required when segmentation is 'motion'"
+            properties:
+              motion_channel: {type: object, description: "segmentation 'motion' needs {unit, channel} of an Accel_* or Gyro_* channel (or use segmentation 'envelope')"}
+        - if: {required: [segmentation], properties: {segmentation: {const: events}}}
+          then:
+            required: [events_file]
+            description: "required when segmentation is 'events'"
+            properties:
+              events_file: {type: string, minLength: 1, description: "segmentation 'events' needs a CSV with columns participant, trial, cycle, start_s"}
   emg:
     type: object
     additionalProperties: false
     properties:
-      remove_dc: {type: boolean, default: true}
+      remove_dc: {type: boolean, default: true, description: "subtract each channel's mean before filtering"}
       bandpass:
         type: object
         additionalProperties: false
+        default: {}
         properties:
-          low_hz: {type: number, exclusiveMinimum: 0, default: 20.0}
-          high_hz: {type: number, exclusiveMinimum: 0, default: 120.0}
-          order_per_pass: {type: integer, minimum: 1, maximum: 10, default: 4}
+          low_hz: {type: number, exclusiveMinimum: 0, default: 20.0, description: "lower cut-off (Hz), below high_hz"}
+          high_hz: {type: number, exclusiveMinimum: 0, default: 120.0, description: "upper cut-off (Hz), below each cohort's Nyquist frequency"}
+          order_per_pass: {type: integer, minimum: 1, maximum: 10, default: 4, description: Butterworth order of each of the two passes}
       notch:
         type: object
         additionalProperties: false
+        default: {}
         properties:
           enabled: {type: boolean, default: false}
-          mains_hz: {type: number, enum: [50, 60, 50.0, 60.0], default: 50.0}
+          mains_hz: {type: number, enum: [50, 60], default: 50.0, description: mains frequency (Hz)}
           quality_factor: {type: number, exclusiveMinimum: 0, default: 30.0}
           harmonics: {type: boolean, default: true}
-      rms_window_s: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.1}
+      rms_window_s: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.1, description: "moving-RMS window (s), at least 3 samples at each cohort's rate"}
       rms_edge: {type: string, enum: [shortened, nan, reflect], default: shortened}
       n_cycles: {type: integer, minimum: 1, default: 10}
       cycle_period_s: {type: number, exclusiveMinimum: 0, default: 2.0}
   model:
     type: object
     additionalProperties: false
+    required: [muscles]
     properties:
-      n_frames: {type: integer, minimum: 3, default: 201}
+      n_frames: {type: integer, minimum: 3, default: 201, description: "frames of the cycle, both ends included"}
       motion:
         type: object
         additionalProperties: false
+        default: {}
         properties:
           duration_s: {type: number, exclusiveMinimum: 0, default: 2.0}
           theta_mean_deg: {type: number, default: 65.0}
@@ -108,32 +133,43 @@ properties:
       anthropometrics:
         type: object
         additionalProperties: false
+        default: {}
         properties:
           source: {type: string, enum: [winter], default: winter}
           scaling: {type: string, enum: [cohort_mean, per_participant], default: cohort_mean, description: "cohort_mean: one model on the cohort's mean mass and height; per_participant: also one model per participant, compared with that participant's EMG"}
-          mass_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.2, default: 0.022}
-          forearm_length_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.146}
-          com_fraction: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.682}
-          gyration_fraction: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.827}
-          hand_load_kg: {type: number, minimum: 0, default: 0.0}
+          mass_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.2, default: 0.022, description: forearm+hand mass / body mass}
+          forearm_length_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.5, default: 0.146, description: forearm length / height}
+          com_fraction: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.682, description: centre of mass from the elbow / forearm length}
+          # The radius of gyration about the elbow may exceed one forearm length once the hand is included.
+          gyration_fraction: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.827, description: radius of gyration about the elbow / forearm length}
+          hand_load_kg: {type: number, minimum: 0, default: 0.0, description: load held in the hand (kg)}
           hand_load_lever_fraction: {type: number, exclusiveMinimum: 0, maximum: 2, default: 1.0, description: lever of the hand load / forearm length}
       geometry:
         type: object
         additionalProperties: false
+        default: {}
         properties:
           source: {type: string, enum: [pigeon, table], default: pigeon}
-          table: {type: [string, "null"], default: null}
+          table: {type: [string, "null"], default: null, description: "CSV with angle_deg, muscle, moment_arm_m, mt_length_m"}
           table_tolerance_m: {type: number, exclusiveMinimum: 0, default: 0.002, description: allowed mismatch between the table's lengths and the integral of its moment arms}
+        allOf:
+          - if: {required: [source], properties: {source: {const: table}}}
+            then:
+              required: [table]
+              description: "required when model.geometry.source is 'table'"
+              properties:
+                table: {type: string, minLength: 1, description: "source 'table' needs the path of a CSV with angle_deg, muscle, moment_arm_m, mt_length_m"}
       force_velocity:
         type: object
         additionalProperties: false
+        default: {}
         properties:
-          c: {type: number, exclusiveMinimum: 0, default: 4.0}
-          v0_L0_per_s: {type: number, exclusiveMinimum: 0, default: 10.0}
+          c: {type: number, exclusiveMinimum: 0, default: 4.0, description: "concentric Hill curve shape, fv = (v0 - v)/(v0 + c v)"}
+          v0_L0_per_s: {type: number, exclusiveMinimum: 0, default: 10.0, description: "maximal shortening velocity (L0/s)"}
           eccentric: {type: string, enum: [continuous, cadova_printed], default: continuous}
           eccentric_max: {type: number, exclusiveMinimum: 1, default: 1.8, description: asymptote of the continuous eccentric branch}
           eccentric_curvature: {type: number, exclusiveMinimum: 0, default: 7.56, description: shape factor of the continuous eccentric branch}
-          cadova_a_prime_over_F0: {type: number, default: -0.284, description: printed Cadova 2014 a'/F0}
+          cadova_a_prime_over_F0: {type: number, exclusiveMaximum: 0, default: -0.284, description: printed Cadova 2014 a'/F0}
           cadova_b_prime_m_s: {type: number, exclusiveMinimum: 0, default: 0.01151, description: printed Cadova 2014 b' (m/s)}
       active_muscles:
         type: array
@@ -141,10 +177,23 @@ properties:
         minItems: 1
         uniqueItems: true
         default: [biceps, brachioradialis, triceps]
+        description: muscles of the model, each defined under model.muscles
       muscles:
         type: object
         minProperties: 1
         additionalProperties: {$ref: "#/$defs/muscle"}
+    allOf:
+      # Pigeon is the default source, so the rule applies unless geometry.source is 'table'.
+      - if: {properties: {geometry: {properties: {source: {const: pigeon}}}}}
+        then:
+          properties:
+            muscles:
+              additionalProperties:
+                required: [mt_length_at_0_m, pigeon_coefficients]
+                description: "required when model.geometry.source is 'pigeon' (the default)"
+                properties:
+                  mt_length_at_0_m: {$ref: "#/$defs/muscle/properties/mt_length_at_0_m"}
+                  pigeon_coefficients: {$ref: "#/$defs/muscle/properties/pigeon_coefficients"}
   criteria:
     type: array
     minItems: 1
@@ -153,11 +202,28 @@ properties:
       required: [name]
       properties:
         name: {type: string, enum: [sum_squared_activation, hill_langmuir, activation_power, min_max_activation]}
-        k: {type: number, minimum: 1, description: Hill coefficient of hill_langmuir}
-        half_saturation: {type: number, exclusiveMinimum: 0}
-        force: {type: string, enum: [total, active]}
-        form: {type: string, enum: [corrected, as_printed]}
-        p: {type: number, exclusiveMinimum: 1, description: exponent of activation_power}
+      allOf:
+        - if: {required: [name], properties: {name: {enum: [sum_squared_activation, min_max_activation]}}}
+          then: {additionalProperties: false, properties: {name: true}}
+        - if: {required: [name], properties: {name: {const: hill_langmuir}}}
+          then:
+            additionalProperties: false
+            required: [k]
+            description: "hill_langmuir needs k"
+            properties:
+              name: true
+              k: {type: number, minimum: 1, description: "Hill coefficient; below 1 the printed form has an infinite slope at zero force (the paper uses 1-4)"}
+              half_saturation: {type: number, exclusiveMinimum: 0, description: "normalised force of half occupancy (default 0.5)"}
+              force: {type: string, enum: [total, active], description: "default total"}
+              form: {type: string, enum: [corrected, as_printed], description: "default corrected"}
+        - if: {required: [name], properties: {name: {const: activation_power}}}
+          then:
+            additionalProperties: false
+            required: [p]
+            description: "activation_power needs p"
+            properties:
+              name: true
+              p: {type: number, exclusiveMinimum: 1, description: "exponent; p = 1 is a linear program without a unique optimum"}
   methods:
     type: array
     items: {type: string, enum: [global, cvxpy, slsqp]}
@@ -173,13 +239,15 @@ properties:
       slsqp:
         type: object
         additionalProperties: false
+        default: {}
         properties:
-          start: {type: number, minimum: 0, maximum: 1, default: 0.1}
+          start: {type: number, minimum: 0, maximum: 1, default: 0.1, description: initial activation}
           ftol: {type: number, exclusiveMinimum: 0, default: 1.0e-10}
           maxiter: {type: integer, minimum: 1, default: 200}
       cvxpy:
         type: object
         additionalProperties: false
+        default: {}
         properties:
           solver: {type: string, enum: [CLARABEL, SCS], default: CLARABEL, description: conic solver for the batched cvxpy problem}
   comparison:
@@ -187,11 +255,11 @@ properties:
     additionalProperties: false
     default: {}
     properties:
-      lag_search_s: {type: number, minimum: 0, maximum: 1, default: 0.15}
-      onset_threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5}
+      lag_search_s: {type: number, minimum: 0, maximum: 1, default: 0.15, description: "cross-correlation lag search, +/- s"}
+      onset_threshold: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.5, description: "fraction of each curve's range that defines onset and offset"}
       repeated_measures: {type: string, enum: [friedman, mixedlm], default: friedman}
-      alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05}
-      method: {type: string, enum: [global, cvxpy, slsqp], default: global}
+      alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05, description: significance level}
+      method: {type: string, enum: [global, cvxpy, slsqp], default: global, description: "the solver whose predictions are compared with EMG"}
       min_capacity_fraction: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.05, description: "a muscle's predicted activation is undetermined (left out of metrics and claims, shaded in the figures) where its active capacity is below this fraction of F0"}
       claims:
         type: object
@@ -216,11 +284,13 @@ properties:
       formats:
         type: array
         items: {type: string, enum: [png, svg, pdf]}
+        minItems: 1
+        uniqueItems: true
         default: [png, svg]
   report:
     type: object
     additionalProperties: false
     default: {}
     properties:
-      kernel: {type: string, default: elbowsim}
-      execution_timeout_s: {type: integer, minimum: 10, default: 600}
+      kernel: {type: string, minLength: 1, default: elbowsim, description: Jupyter kernel name}
+      execution_timeout_s: {type: integer, minimum: 10, default: 600, description: per notebook cell (s)}

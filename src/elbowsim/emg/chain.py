@@ -14,9 +14,15 @@ from dataclasses import dataclass
 import numpy as np
 
 from elbowsim.emg.settings import MVC_METHODS, RMS_EDGES, EmgSettings, rms_window_samples
+from elbowsim.io.recording import DataError
 
 # SciPy's signal module is imported where a filter is designed or run (0.4 s): Snakemake imports this
 # module to validate the configuration on every run, including a no-op rerun.
+
+
+class SignalError(DataError):
+    """A signal the chain cannot process (empty, NaN, too short, no usable MVC); parameter errors stay ValueError."""
+
 
 # ---- chain steps -------------------------------------------------------------------------------------
 
@@ -97,11 +103,10 @@ def moving_rms(x: np.ndarray, fs: float, window_s: float, edge: str) -> np.ndarr
     ``shortened`` averages the squares inside the signal only, ``nan`` returns NaN there,
     ``reflect`` mirrors the signal about its end samples (d c b | a b c d, end sample not repeated).
 
-    Each window's sum of squares is built from sums of 1, 2, 4, 8, ... adjacent squares (see
-    ``_window_sums``): only additions of non-negative numbers, never a running sum minus what leaves
-    the window, so the result is as accurate as summing every window directly (relative error below
-    ~1e-15 for W = 25), whatever the signal's length or dynamic range, and exactly 0 where the
-    window holds only zeros.
+    Each window's sum of squares comes from a blocked cumulative sum (see ``_window_sums``): only
+    additions of non-negative numbers, never a running sum minus what leaves the window, so the result
+    is as accurate as summing every window directly, whatever the signal's length or dynamic range,
+    and exactly 0 where the window holds only zeros.
     """
     x = np.asarray(x, dtype=float)
     if edge not in RMS_EDGES:
@@ -109,7 +114,7 @@ def moving_rms(x: np.ndarray, fs: float, window_s: float, edge: str) -> np.ndarr
     w = rms_window_samples(window_s, fs)
     n = x.shape[-1]
     if w > n:
-        raise ValueError(f"RMS window of {w} samples ({window_s:g} s at {fs:g} Hz) is longer than the signal "
+        raise SignalError(f"RMS window of {w} samples ({window_s:g} s at {fs:g} Hz) is longer than the signal "
                          f"({n} samples)")
     half = w // 2
     # The squares, padded by `half` samples at each end: zeros (shortened, nan) or the mirror image.
@@ -177,11 +182,11 @@ def best_plateau(envelope_mV: np.ndarray, fs: float, plateau_s: float) -> tuple[
     if w < 1:
         raise ValueError(f"MVC plateau of {plateau_s:g} s is shorter than one sample at {fs:g} Hz")
     if w > len(e):
-        raise ValueError(f"MVC plateau of {plateau_s:g} s ({w} samples) is longer than the MVC trial "
+        raise SignalError(f"MVC plateau of {plateau_s:g} s ({w} samples) is longer than the MVC trial "
                          f"({len(e) / fs:.3g} s); shorten mvc_plateau_s or record a longer MVC")
     means = np.lib.stride_tricks.sliding_window_view(e, w).mean(axis=1)
     if np.all(np.isnan(means)):
-        raise ValueError("MVC envelope has no plateau window free of NaN")
+        raise SignalError("MVC envelope has no plateau window free of NaN")
     start = int(np.nanargmax(means))
     return start, float(means[start])
 
@@ -191,7 +196,7 @@ def mvc_reference_detail(envelope_mV: np.ndarray, fs: float, method: str, platea
     e = np.asarray(envelope_mV, dtype=float)
     if method == "peak":
         if np.all(np.isnan(e)):
-            raise ValueError("MVC envelope is all NaN")
+            raise SignalError("MVC envelope is all NaN")
         i = int(np.nanargmax(e))
         return MvcReference(float(e[i]), "peak", i / fs, 0.0)
     if method == "plateau":
@@ -224,9 +229,9 @@ def normalise(envelope_mV: np.ndarray, reference_mV: float) -> tuple[np.ndarray,
 def _finite(x: np.ndarray, step: str) -> np.ndarray:
     x = np.asarray(x, dtype=float)
     if x.size == 0:
-        raise ValueError(f"{step}: empty signal")
+        raise SignalError(f"{step}: empty signal")
     if not np.all(np.isfinite(x)):
-        raise ValueError(f"{step}: signal holds {int(np.sum(~np.isfinite(x)))} NaN or infinite samples; "
+        raise SignalError(f"{step}: signal holds {int(np.sum(~np.isfinite(x)))} NaN or infinite samples; "
                          "gaps must be filled (trial assembly does) before filtering")
     return x
 
@@ -234,34 +239,25 @@ def _finite(x: np.ndarray, step: str) -> np.ndarray:
 def _window_sums(a: np.ndarray, w: int) -> np.ndarray:
     """Sums of every ``w`` consecutive values along the last axis (length m - w + 1), for values >= 0.
 
-    ``a`` is used as scratch space (overwritten).
-
-    Doubling: sums of 2, 4, 8, ... adjacent values are formed from the previous level (one vector
-    addition each), and each window's sum adds the levels of the binary digits of ``w``
-    (25 = 1 + 8 + 16). That is about log2(w) + popcount(w) passes over the array instead of the w of
-    a direct sum, with no subtraction: every rounded result is a sum of non-negative terms, so the
-    relative error stays below (log2(w) + popcount(w)) x 1.1e-16 for every window.
+    A blocked cumulative sum: cut the values into blocks of ``w``; a window starting at offset r of
+    block k is the sum of block k from r to its end (a cumulative sum run backwards) plus the first r
+    values of block k + 1 (a cumulative sum run forwards). A plain cumulative sum over the whole
+    signal would subtract two large running totals, losing up to 1e-2 relative in a quiet stretch
+    after a loud one; here every result adds at most ``w`` non-negative terms (relative error
+    <= w x 1.1e-16), and a window of zeros sums to exactly 0.
     """
     m = a.shape[-1]
     length = m - w + 1
-    level, spare = a, np.empty_like(a)  # level[..., i] = sum of `span` values from i
-    valid = m  # how many entries of `level` hold a full sum
-    total = None
-    offset, span = 0, 1
-    while True:
-        if w & span:
-            piece = level[..., offset:offset + length]
-            if total is None:
-                total = piece.copy()
-            else:
-                total += piece
-            offset += span
-        if 2 * span > w:
-            return total
-        np.add(level[..., :valid - span], level[..., span:valid], out=spare[..., :valid - span])
-        valid -= span
-        level, spare = spare, level
-        span *= 2
+    n_blocks = -(-(m + 1) // w)  # one spare slot: a window's forward part may reach index m
+    blocks = np.zeros(a.shape[:-1] + (n_blocks * w,))
+    blocks[..., :m] = a
+    blocks = blocks.reshape(a.shape[:-1] + (n_blocks, w))
+    to_end = np.cumsum(blocks[..., ::-1], axis=-1)[..., ::-1]  # to_end[k, r] = block k from r to its end
+    before = np.zeros_like(blocks)  # before[k, r] = first r values of block k
+    np.cumsum(blocks[..., :-1], axis=-1, out=before[..., 1:])
+    to_end = to_end.reshape(a.shape[:-1] + (n_blocks * w,))
+    before = before.reshape(a.shape[:-1] + (n_blocks * w,))
+    return to_end[..., :length] + before[..., w:w + length]
 
 
 def _sosfiltfilt(sos: np.ndarray, x: np.ndarray, what: str) -> np.ndarray:
@@ -270,5 +266,5 @@ def _sosfiltfilt(sos: np.ndarray, x: np.ndarray, what: str) -> np.ndarray:
     try:
         return signal.sosfiltfilt(sos, x, axis=-1)
     except ValueError as error:
-        raise ValueError(f"{what}: signal of {x.shape[-1]} samples is too short for the zero-phase filter "
+        raise SignalError(f"{what}: signal of {x.shape[-1]} samples is too short for the zero-phase filter "
                          f"({error})") from error

@@ -14,7 +14,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
-from elbowsim.io.recording import ShimmerFormatError
+from elbowsim.io.recording import DataError
 
 log = logging.getLogger(__name__)
 
@@ -36,7 +36,11 @@ class ParticipantOutcome:
 
 def process_participant_outcome(participant: str, trials: pd.DataFrame, raw_dir: Path, settings: object,
                                 model_time_s: np.ndarray) -> ParticipantOutcome:
-    """Run the EMG stage for one participant; data errors become an 'unusable' outcome with the reason."""
+    """Run the EMG stage for one participant; data errors become an 'unusable' outcome with the reason.
+
+    Only the project's data errors (``DataError``: a bad export, trial, segmentation, signal) mean the
+    participant is unusable; any other exception is a bug and propagates with its traceback.
+    """
     import warnings as warnings_module
 
     from elbowsim.emg.participant import TABLE_COLUMNS, process_participant
@@ -45,7 +49,7 @@ def process_participant_outcome(participant: str, trials: pd.DataFrame, raw_dir:
         warnings_module.simplefilter("always")
         try:
             tables = process_participant(participant, trials, raw_dir, settings, model_time_s)
-        except (ShimmerFormatError, ValueError, KeyError) as error:
+        except DataError as error:
             log.error("participant %s is unusable: %s", participant, error)
             empty = {name: pd.DataFrame(columns=list(TABLE_COLUMNS[name])) for name in TABLE_NAMES}
             return ParticipantOutcome(participant, False, empty, reason=str(error),

@@ -21,6 +21,8 @@ import numpy as np
 import pandas as pd
 from scipy import signal
 
+from elbowsim.io.recording import DataError
+
 EVENT_COLUMNS = ("participant", "trial", "cycle", "start_s")
 
 # Motion and envelope signals are smoothed with a zero-phase low-pass at this many times the cycle
@@ -30,7 +32,7 @@ SMOOTHING_HARMONICS = 5.0
 REST_S = 0.5
 
 
-class SegmentationError(ValueError):
+class SegmentationError(DataError):
     """The repetitions could not be found; the message says in which signal and why."""
 
 

@@ -3,7 +3,7 @@
 ``process_participant`` reads each trial (one export per unit), runs every muscle through the same
 chain, takes each muscle's MVC reference from its own MVC trial, normalises the task trial, cuts it into
 cycles on the model's time grid, averages them, and checks quality. Data problems that make the
-participant unusable raise ``EmgDataError`` (a ValueError) naming the participant, trial and file;
+participant unusable raise ``EmgDataError`` or another ``DataError`` naming the participant, trial and file;
 problems that do not (a disconnected channel, dropped packets, a truncated last line) are flagged in
 the QC table and raised as warnings.
 """
@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -27,9 +28,9 @@ from elbowsim.emg.quality import (
     spread_mask,
     unusable_samples,
 )
-from elbowsim.emg.settings import EmgSettings, motion_kind
+from elbowsim.emg.settings import ChannelRef, EmgSettings, motion_kind
 from elbowsim.emg.trial import Trial, assemble_trial
-from elbowsim.io.recording import Recording
+from elbowsim.io.recording import DataError, Recording
 
 QC_METRICS = ("clipping_fraction", "clipping", "filtered_rms_mV", "repeat_fraction", "flat_or_disconnected",
               "mains_power_ratio", "mains", "snr_db", "low_snr", "unusable_fraction", "filled_samples", "peak_normalised",
@@ -51,7 +52,7 @@ TRIAL_COLUMNS = ("participant", "trial", "kind", "muscle", "unit", "file")
 SEGMENTATION_FLEXOR = "biceps"
 
 
-class EmgDataError(ValueError):
+class EmgDataError(DataError):
     """A participant's EMG data that cannot be used; the message names the participant and the fix."""
 
 
@@ -100,7 +101,7 @@ def _load(participant: str, trial: str, files: dict[str, Path], channel_map: dic
     try:
         return assemble_trial(files, channel_map, gain=settings.gain, expected_rate_hz=settings.sampling_rate_hz,
                               extra_channels=extra, read=read)
-    except ValueError as error:
+    except DataError as error:
         raise _context(participant, trial, error) from error
 
 
@@ -158,7 +159,7 @@ def _boundaries(participant: str, trial: str, loaded: Trial, envelopes_mV: dict[
             return cyc.boundaries_from_motion(loaded.extra["motion"], loaded.fs, kind, n, period)
         flexor = SEGMENTATION_FLEXOR if SEGMENTATION_FLEXOR in envelopes_mV else next(iter(envelopes_mV))
         return cyc.boundaries_from_envelope(envelopes_mV[flexor], loaded.fs, n, period)
-    except ValueError as error:
+    except DataError as error:
         raise _context(participant, trial, error) from error
 
 
@@ -177,58 +178,106 @@ def process_participant(participant: str, trials: pd.DataFrame, raw_dir: Path, s
     participant = str(participant)
     rows = _check_sheet(participant, trials)
     model_time_s = np.asarray(model_time_s, dtype=float)
-    envelopes: list[pd.DataFrame] = []
-    qc_rows: list[dict[str, object]] = []
-
+    out = _Rows()
     # MVC references: each muscle from its own MVC trial(s), through the same chain and window.
     mvc_rows = []
     references: dict[str, float] = {}
     mvc_notes: dict[str, str] = {}
     for muscle, ref in settings.channel_map.items():
-        mvc_trials = rows[(rows["kind"] == "mvc") & (rows["muscle"] == muscle)]
-        if mvc_trials.empty:
-            raise EmgDataError(f"participant {participant}: no MVC trial for muscle {muscle!r} (trials.csv needs a "
-                               f"row with kind 'mvc', muscle '{muscle}', unit '{ref.unit}'); the muscle cannot be "
-                               "normalised")
-        candidates: list[tuple[float, str, dict[str, object]]] = []
-        for trial, trial_rows in mvc_trials.groupby("trial", sort=False):
-            trial = str(trial)
-            files = _files(trial_rows, raw_dir)
-            if ref.unit not in files:
-                raise EmgDataError(f"participant {participant}, MVC trial {trial} of {muscle}: no file for unit "
-                                   f"{ref.unit!r}, which records {muscle} ({settings.cohort_key}.channel_map)")
-            loaded = _load(participant, trial, {ref.unit: files[ref.unit]}, {muscle: ref}, settings, None, read)
-            _warn_trial(participant, trial, loaded)
-            raw = loaded.emg_mV[muscle]
-            try:
-                filtered = emg.filtered(raw, loaded.fs, settings)
-                envelope = emg.envelope_from_filtered(filtered, loaded.fs, settings)
-                value = emg.mvc_reference(envelope, loaded.fs, settings.mvc_method, settings.mvc_plateau_s)
-            except ValueError as error:
-                raise _context(participant, trial, error) from error
-            normalised, above = emg.normalise(envelope, value)
-            envelopes.append(_envelope_rows(participant, trial, loaded, muscle, raw, filtered, envelope,
-                                            normalised, above))
-            qc = _qc_row(participant, trial_rows, muscle, loaded, raw, filtered, envelope, settings, None, thresholds)
-            qc_rows.append(qc)
-            trial_file = str(trial_rows.loc[trial_rows["unit"] == ref.unit, "file"].iloc[0])
-            candidates.append((value, trial_file, qc))
-        # A flat or disconnected MVC gives no reference (NaN, explained in the QC table), never a tiny one.
-        usable = [c for c in candidates if not c[2]["flat_or_disconnected"]]
-        if usable:
-            value, trial_file, qc = max(usable, key=lambda c: c[0])
-            flags = [f for f in ("clipping", "mains", "low_snr") if qc[f]]
-            if flags:
-                mvc_notes[muscle] = (f"its MVC trial {qc['trial']} is flagged ({', '.join(flags)}): the reference "
-                                     "may be off, check the normalised values")
-        else:
-            value, trial_file = float("nan"), candidates[0][1]
-            mvc_notes[muscle] = "MVC channel flat or disconnected: no MVC reference"
+        value, trial_file, note = _mvc_reference(participant, rows, muscle, ref, raw_dir, settings, read, thresholds,
+                                                 out)
+        if note:
+            mvc_notes[muscle] = note
         references[muscle] = value
         mvc_rows.append({"participant": participant, "muscle": muscle, "mvc_envelope_mV": value,
                          "method": settings.mvc_method, "trial_file": trial_file})
+    task = _task_trial(participant, rows, raw_dir, settings, references, mvc_notes, read, thresholds, out)
+    boundaries = _boundaries(participant, task.name, task.loaded, task.envelopes_mV, settings, events)
+    found = len(boundaries) - 1
+    if found < settings.n_cycles:
+        note = (f"only {found} of {settings.n_cycles} repetitions are complete in the recording "
+                f"({task.loaded.time_s[-1]:.3g} s; is a file cut short?): the summary averages {found}")
+        warnings.warn(f"participant {participant}, trial {task.name}: {note}", stacklevel=2)
+        for row in task.qc.values():
+            _add_problem(row, note)
+    cycle_tables, summary_tables = _cycle_tables(participant, task, boundaries, model_time_s, delay_s)
+    tables = {
+        "envelopes": pd.concat(out.envelopes, ignore_index=True),
+        "cycles": pd.concat(cycle_tables, ignore_index=True),
+        "summary": pd.concat(summary_tables, ignore_index=True),
+        "mvc": pd.DataFrame(mvc_rows),
+        "qc": pd.DataFrame(out.qc),
+    }
+    return {name: table[list(TABLE_COLUMNS[name])] for name, table in tables.items()}
 
-    # The task trial: all muscles, normalised, cut into cycles.
+
+@dataclass
+class _Rows:
+    """The envelope tables and QC rows of one participant, in the order the trials are processed."""
+
+    envelopes: list[pd.DataFrame] = field(default_factory=list)
+    qc: list[dict[str, object]] = field(default_factory=list)
+
+
+def _mvc_reference(participant: str, rows: pd.DataFrame, muscle: str, ref: ChannelRef, raw_dir: Path,
+                   settings: EmgSettings, read: Reader | None, thresholds: QcThresholds,
+                   out: _Rows) -> tuple[float, str, str]:
+    """(reference mV, its trial's file, a QC note or "") of one muscle from its MVC trial(s)."""
+    mvc_trials = rows[(rows["kind"] == "mvc") & (rows["muscle"] == muscle)]
+    if mvc_trials.empty:
+        raise EmgDataError(f"participant {participant}: no MVC trial for muscle {muscle!r} (trials.csv needs a "
+                           f"row with kind 'mvc', muscle '{muscle}', unit '{ref.unit}'); the muscle cannot be "
+                           "normalised")
+    candidates: list[tuple[float, str, dict[str, object]]] = []
+    for trial, trial_rows in mvc_trials.groupby("trial", sort=False):
+        trial = str(trial)
+        files = _files(trial_rows, raw_dir)
+        if ref.unit not in files:
+            raise EmgDataError(f"participant {participant}, MVC trial {trial} of {muscle}: no file for unit "
+                               f"{ref.unit!r}, which records {muscle} ({settings.cohort_key}.channel_map)")
+        loaded = _load(participant, trial, {ref.unit: files[ref.unit]}, {muscle: ref}, settings, None, read)
+        _warn_trial(participant, trial, loaded)
+        raw = loaded.emg_mV[muscle]
+        try:
+            filtered = emg.filtered(raw, loaded.fs, settings)
+            envelope = emg.envelope_from_filtered(filtered, loaded.fs, settings)
+            value = emg.mvc_reference(envelope, loaded.fs, settings.mvc_method, settings.mvc_plateau_s)
+        except DataError as error:
+            raise _context(participant, trial, error) from error
+        normalised, above = emg.normalise(envelope, value)
+        out.envelopes.append(_envelope_rows(participant, trial, loaded, muscle, raw, filtered, envelope,
+                                            normalised, above))
+        qc = _qc_row(participant, trial_rows, muscle, loaded, raw, filtered, envelope, settings, None, thresholds)
+        out.qc.append(qc)
+        trial_file = str(trial_rows.loc[trial_rows["unit"] == ref.unit, "file"].iloc[0])
+        candidates.append((value, trial_file, qc))
+    # A flat or disconnected MVC gives no reference (NaN, explained in the QC table), never a tiny one.
+    usable = [c for c in candidates if not c[2]["flat_or_disconnected"]]
+    if not usable:
+        return float("nan"), candidates[0][1], "MVC channel flat or disconnected: no MVC reference"
+    value, trial_file, qc = max(usable, key=lambda c: c[0])
+    flags = [f for f in ("clipping", "mains", "low_snr") if qc[f]]
+    note = (f"its MVC trial {qc['trial']} is flagged ({', '.join(flags)}): the reference may be off, check the "
+            "normalised values") if flags else ""
+    return value, trial_file, note
+
+
+@dataclass
+class _TaskTrial:
+    """The task trial through the chain: per muscle its normalised envelope, envelope, unusable samples, QC row."""
+
+    name: str
+    loaded: Trial
+    normalised: dict[str, np.ndarray] = field(default_factory=dict)
+    envelopes_mV: dict[str, np.ndarray] = field(default_factory=dict)
+    unusable: dict[str, np.ndarray] = field(default_factory=dict)
+    qc: dict[str, dict[str, object]] = field(default_factory=dict)
+
+
+def _task_trial(participant: str, rows: pd.DataFrame, raw_dir: Path, settings: EmgSettings,
+                references: dict[str, float], mvc_notes: dict[str, str], read: Reader | None,
+                thresholds: QcThresholds, out: _Rows) -> _TaskTrial:
+    """The task trial: all muscles through the chain and normalised by their MVC references."""
     task_ids = list(dict.fromkeys(rows.loc[rows["kind"] == "task", "trial"]))
     if len(task_ids) != 1:
         raise EmgDataError(f"participant {participant}: expected one task trial in trials.csv, found "
@@ -241,66 +290,54 @@ def process_participant(participant: str, trials: pd.DataFrame, raw_dir: Path, s
         extra = {"motion": settings.motion_channel}
     loaded = _load(participant, task, _files(task_rows, raw_dir), dict(settings.channel_map), settings, extra, read)
     _warn_trial(participant, task, loaded)
-    normalised_task: dict[str, np.ndarray] = {}
-    envelopes_mV: dict[str, np.ndarray] = {}
-    unusable: dict[str, np.ndarray] = {}
-    task_qc: dict[str, dict[str, object]] = {}
+    result = _TaskTrial(task, loaded)
     for muscle in settings.channel_map:
         raw = loaded.emg_mV[muscle]
         try:
             filtered = emg.filtered(raw, loaded.fs, settings)
             envelope = emg.envelope_from_filtered(filtered, loaded.fs, settings)
-        except ValueError as error:
+        except DataError as error:
             raise _context(participant, task, error) from error
         normalised, above = emg.normalise(envelope, references[muscle])
-        normalised_task[muscle] = normalised
-        envelopes_mV[muscle] = envelope
-        envelopes.append(_envelope_rows(participant, task, loaded, muscle, raw, filtered, envelope, normalised, above))
+        result.normalised[muscle] = normalised
+        result.envelopes_mV[muscle] = envelope
+        out.envelopes.append(_envelope_rows(participant, task, loaded, muscle, raw, filtered, envelope, normalised,
+                                            above))
         qc = _qc_row(participant, task_rows, muscle, loaded, raw, filtered, envelope, settings, references[muscle],
                      thresholds)
         if muscle in mvc_notes:
             _add_problem(qc, mvc_notes[muscle])
-        qc_rows.append(qc)
-        task_qc[muscle] = qc
+        out.qc.append(qc)
+        result.qc[muscle] = qc
         # Samples at the rails or stuck spoil the cycles around them (filter ringing and RMS window).
         margin = thresholds.unusable_margin_s + settings.rms_window_samples / 2 / loaded.fs
-        unusable[muscle] = spread_mask(unusable_samples(raw, loaded.fs, exg_rail_mV(settings.gain), thresholds),
-                                       loaded.fs, margin)
+        result.unusable[muscle] = spread_mask(unusable_samples(raw, loaded.fs, exg_rail_mV(settings.gain),
+                                                               thresholds), loaded.fs, margin)
+    return result
 
-    boundaries = _boundaries(participant, task, loaded, envelopes_mV, settings, events)
-    found = len(boundaries) - 1
-    if found < settings.n_cycles:
-        note = (f"only {found} of {settings.n_cycles} repetitions are complete in the recording "
-                f"({loaded.time_s[-1]:.3g} s; is a file cut short?): the summary averages {found}")
-        warnings.warn(f"participant {participant}, trial {task}: {note}", stacklevel=2)
-        for row in task_qc.values():
-            _add_problem(row, note)
+
+def _cycle_tables(participant: str, task: _TaskTrial, boundaries: np.ndarray, model_time_s: np.ndarray,
+                  delay_s: float) -> tuple[list[pd.DataFrame], list[pd.DataFrame]]:
+    """Per muscle: the task cut into cycles on the model's frames, and their mean and SD."""
     cycle_tables, summary_tables = [], []
-    for muscle, values in normalised_task.items():
-        per_cycle = cyc.resample_cycles(loaded.time_s, values, boundaries, model_time_s, delay_s=delay_s)
+    fs, time_s = task.loaded.fs, task.loaded.time_s
+    for muscle, values in task.normalised.items():
+        per_cycle = cyc.resample_cycles(time_s, values, boundaries, model_time_s, delay_s=delay_s)
         n_cycles, n_frames = per_cycle.shape
-        spoiled = [k for k in range(n_cycles) if _touches(unusable[muscle], boundaries[k] - delay_s,
-                                                          boundaries[k + 1] - delay_s, loaded.fs)]
+        spoiled = [k for k in range(n_cycles) if _touches(task.unusable[muscle], boundaries[k] - delay_s,
+                                                          boundaries[k + 1] - delay_s, fs)]
         if spoiled:
             per_cycle[spoiled] = np.nan
             note = f"cycles {[k + 1 for k in spoiled]} left out of the summary: the channel is at the rails or stuck in them"
-            _add_problem(task_qc[muscle], note)
-            warnings.warn(f"participant {participant}, trial {task}, {muscle}: {note}", stacklevel=2)
+            _add_problem(task.qc[muscle], note)
+            warnings.warn(f"participant {participant}, trial {task.name}, {muscle}: {note}", stacklevel=3)
         cycle_tables.append(pd.DataFrame({
             "participant": participant, "cycle": np.repeat(np.arange(1, n_cycles + 1), n_frames),
             "time_s": np.tile(model_time_s, n_cycles), "muscle": muscle, "normalised": per_cycle.ravel()}))
         mean, sd, count = cyc.cycle_mean_sd(per_cycle)
         summary_tables.append(pd.DataFrame({"participant": participant, "time_s": model_time_s, "muscle": muscle,
                                             "mean": mean, "sd": sd, "n_cycles": count}))
-
-    tables = {
-        "envelopes": pd.concat(envelopes, ignore_index=True),
-        "cycles": pd.concat(cycle_tables, ignore_index=True),
-        "summary": pd.concat(summary_tables, ignore_index=True),
-        "mvc": pd.DataFrame(mvc_rows),
-        "qc": pd.DataFrame(qc_rows),
-    }
-    return {name: table[list(TABLE_COLUMNS[name])] for name, table in tables.items()}
+    return cycle_tables, summary_tables
 
 
 def cohort_summary(summaries: list[pd.DataFrame]) -> pd.DataFrame:

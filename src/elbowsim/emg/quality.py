@@ -18,7 +18,7 @@ from elbowsim.io.device import EXG_VREF_MV
 
 @dataclass(frozen=True)
 class QcThresholds:
-    """Where a number becomes a flag (defaults; see the README's section "EMG processing")."""
+    """Where a number becomes a flag (defaults; see docs/emg.md)."""
 
     rail_fraction: float = 0.999  # a sample within 0.1 % of full scale counts as at the rail
     stuck_run: int = 3  # or: at least this many samples share the channel's exact maximum (or minimum)

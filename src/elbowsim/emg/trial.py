@@ -18,13 +18,13 @@ from typing import Any
 
 import numpy as np
 
-from elbowsim.io.recording import Recording
+from elbowsim.io.recording import DataError, Recording
 
 # Sampling rates of two units count as equal when they differ by less than this (relative).
 RATE_TOLERANCE = 1e-6
 
 
-class TrialAssemblyError(ValueError):
+class TrialAssemblyError(DataError):
     """Files of one trial that cannot be put on one time base; the message names the files."""
 
 
@@ -97,37 +97,9 @@ def assemble_recordings(recordings: Mapping[str, Recording], channel_map: Mappin
                                          f"for units {sorted(recordings)}; add the file or fix the channel_map")
 
     paths = {u: Path(r.path) for u, r in recordings.items()}
-    rates = {u: float(r.sampling_rate_hz) for u, r in recordings.items()}
-    first_unit = next(iter(rates))
-    fs = rates[first_unit]
-    for unit, rate in rates.items():
-        if expected_rate_hz is not None and abs(rate - expected_rate_hz) > RATE_TOLERANCE * expected_rate_hz:
-            raise TrialAssemblyError(
-                f"{paths[unit]}: sampled at {rate:g} Hz but the cohort expects {expected_rate_hz:g} Hz "
-                "(sampling_rate_hz); re-export at the expected rate or set the cohort's sampling_rate_hz")
-        if abs(rate - fs) > RATE_TOLERANCE * fs:
-            raise TrialAssemblyError(
-                f"units of one trial differ in rate: {paths[first_unit]} at {fs:g} Hz, {paths[unit]} at {rate:g} Hz; "
-                "both units of a trial must be recorded at the same rate")
-    for unit, r in recordings.items():
-        if r.n_samples < 2:
-            raise TrialAssemblyError(f"{paths[unit]}: has {r.n_samples} samples; a trial needs a recording")
-
-    # Each unit's samples are counted on its own grid (steps of whole periods, so jitter and slow drift of
-    # the stamps do not move samples between slots); one fitted start time per unit places that grid.
+    fs = _common_rate(recordings, paths, expected_rate_hz)
     period_ms = 1000.0 / fs
-    counts: dict[str, np.ndarray] = {}
-    starts: dict[str, float] = {}
-    for unit, r in recordings.items():
-        stamps = np.asarray(r.timestamps_ms, dtype=float)
-        steps = np.rint(np.diff(stamps) / period_ms).astype(np.int64)
-        if np.any(steps < 1):
-            where = int(np.argmax(steps < 1))
-            raise TrialAssemblyError(
-                f"{paths[unit]}: samples {where} and {where + 1} are less than half a {fs:g} Hz period apart "
-                "(duplicated or non-monotonic timestamps); the file's timestamps do not fit its rate")
-        counts[unit] = np.concatenate([[0], np.cumsum(steps)])
-        starts[unit] = float(np.median(stamps - counts[unit] * period_ms))
+    counts, starts = _unit_grids(recordings, paths, fs)
     ends = {u: starts[u] + counts[u][-1] * period_ms for u in recordings}
     start_ms, end_ms = max(starts.values()), min(ends.values())
     if end_ms <= start_ms:
@@ -146,30 +118,11 @@ def assemble_recordings(recordings: Mapping[str, Recording], channel_map: Mappin
     alignments: dict[str, UnitAlignment] = {}
     all_warnings: list[str] = []
     for unit, r in recordings.items():
-        index = slots[unit]
-        keep = (index >= 0) & (index < n)
-        kept_index = index[keep]
-        stamps = np.asarray(r.timestamps_ms, dtype=float)[keep]
-        error_samples = (stamps - (start_ms + kept_index * period_ms)) / period_ms
-        filled = n - len(kept_index)
-        unit_warnings = [*r.warnings]
-        if filled:
-            all_warnings.append(f"{paths[unit]}: {filled} samples missing (dropped packets) were filled by linear "
-                                "interpolation between their neighbours")
         wanted = [c for (u, c) in [*muscle_refs.values(), *extra_refs.values()] if u == unit]
-        columns: dict[str, np.ndarray] = {}
-        for stem in dict.fromkeys(wanted):
-            values = np.asarray(r.channel(stem).values, dtype=float)[keep]
-            if filled:
-                values = np.interp(np.arange(n), kept_index, values)
-            columns[stem] = values
-        aligned[unit] = columns
-        alignments[unit] = UnitAlignment(
-            unit=unit, path=paths[unit], start_offset_s=(starts[unit] - start_ms) / 1000.0,
-            trimmed_start_samples=int(np.sum(index < 0)), trimmed_end_samples=int(np.sum(index >= n)),
-            residual_offset_s=float(shifts[unit] - np.rint(shifts[unit])) / fs,
-            max_residual_s=float(np.max(np.abs(error_samples))) / fs,
-            filled_samples=int(filled), warnings=tuple(unit_warnings))
+        aligned[unit], alignments[unit] = _align_unit(unit, r, slots[unit], n, starts[unit], start_ms, fs, wanted)
+        if alignments[unit].filled_samples:
+            all_warnings.append(f"{paths[unit]}: {alignments[unit].filled_samples} samples missing (dropped packets) "
+                                "were filled by linear interpolation between their neighbours")
 
     emg = {m: aligned[u][c] for m, (u, c) in muscle_refs.items()}
     extra = {name: aligned[u][c] for name, (u, c) in extra_refs.items()}
@@ -182,6 +135,75 @@ def assemble_recordings(recordings: Mapping[str, Recording], channel_map: Mappin
     return Trial(time_s=np.arange(n) / fs, fs=fs, start_unix_ms=start_ms, emg_mV=emg, extra=extra,
                  extra_units=extra_units, units=alignments, muscle_units={m: u for m, (u, _) in muscle_refs.items()},
                  warnings=tuple(all_warnings))
+
+
+def _common_rate(recordings: Mapping[str, Recording], paths: Mapping[str, Path],
+                 expected_rate_hz: float | None) -> float:
+    """The units' shared sampling rate; refuse a rate other than the expected one, or units that differ."""
+    rates = {u: float(r.sampling_rate_hz) for u, r in recordings.items()}
+    first_unit = next(iter(rates))
+    fs = rates[first_unit]
+    for unit, rate in rates.items():
+        if expected_rate_hz is not None and abs(rate - expected_rate_hz) > RATE_TOLERANCE * expected_rate_hz:
+            raise TrialAssemblyError(
+                f"{paths[unit]}: sampled at {rate:g} Hz but the cohort expects {expected_rate_hz:g} Hz "
+                "(sampling_rate_hz); re-export at the expected rate or set the cohort's sampling_rate_hz")
+        if abs(rate - fs) > RATE_TOLERANCE * fs:
+            raise TrialAssemblyError(
+                f"units of one trial differ in rate: {paths[first_unit]} at {fs:g} Hz, {paths[unit]} at {rate:g} Hz; "
+                "both units of a trial must be recorded at the same rate")
+    for unit, r in recordings.items():
+        if r.n_samples < 2:
+            raise TrialAssemblyError(f"{paths[unit]}: has {r.n_samples} samples; a trial needs a recording")
+    return fs
+
+
+def _unit_grids(recordings: Mapping[str, Recording], paths: Mapping[str, Path],
+                fs: float) -> tuple[dict[str, np.ndarray], dict[str, float]]:
+    """Per unit: the sample count of every row on its own grid, and the fitted start (Unix ms) of that grid.
+
+    Steps are whole periods, so jitter and slow drift of the stamps do not move samples between slots;
+    one fitted start time per unit places the grid.
+    """
+    period_ms = 1000.0 / fs
+    counts: dict[str, np.ndarray] = {}
+    starts: dict[str, float] = {}
+    for unit, r in recordings.items():
+        stamps = np.asarray(r.timestamps_ms, dtype=float)
+        steps = np.rint(np.diff(stamps) / period_ms).astype(np.int64)
+        if np.any(steps < 1):
+            where = int(np.argmax(steps < 1))
+            raise TrialAssemblyError(
+                f"{paths[unit]}: samples {where} and {where + 1} are less than half a {fs:g} Hz period apart "
+                "(duplicated or non-monotonic timestamps); the file's timestamps do not fit its rate")
+        counts[unit] = np.concatenate([[0], np.cumsum(steps)])
+        starts[unit] = float(np.median(stamps - counts[unit] * period_ms))
+    return counts, starts
+
+
+def _align_unit(unit: str, r: Recording, index: np.ndarray, n: int, unit_start_ms: float, start_ms: float,
+                fs: float, wanted: list[str]) -> tuple[dict[str, np.ndarray], UnitAlignment]:
+    """One unit's wanted channels on the common grid of ``n`` slots from ``start_ms`` (``index``: each row's slot)."""
+    period_ms = 1000.0 / fs
+    shift = (unit_start_ms - start_ms) / period_ms  # <= 0, in samples
+    keep = (index >= 0) & (index < n)
+    kept_index = index[keep]
+    stamps = np.asarray(r.timestamps_ms, dtype=float)[keep]
+    error_samples = (stamps - (start_ms + kept_index * period_ms)) / period_ms
+    filled = n - len(kept_index)
+    columns: dict[str, np.ndarray] = {}
+    for stem in dict.fromkeys(wanted):
+        values = np.asarray(r.channel(stem).values, dtype=float)[keep]
+        if filled:
+            values = np.interp(np.arange(n), kept_index, values)
+        columns[stem] = values
+    alignment = UnitAlignment(
+        unit=unit, path=Path(r.path), start_offset_s=(unit_start_ms - start_ms) / 1000.0,
+        trimmed_start_samples=int(np.sum(index < 0)), trimmed_end_samples=int(np.sum(index >= n)),
+        residual_offset_s=float(shift - np.rint(shift)) / fs,
+        max_residual_s=float(np.max(np.abs(error_samples))) / fs,
+        filled_samples=int(filled), warnings=tuple(r.warnings))
+    return columns, alignment
 
 
 Reader = Callable[..., Recording]

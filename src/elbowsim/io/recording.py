@@ -8,7 +8,15 @@ from pathlib import Path
 import numpy as np
 
 
-class ShimmerFormatError(ValueError):
+class DataError(ValueError):
+    """Input data (an export, a sheet, a trial, a signal) that cannot be used: the base of the project's data errors.
+
+    The EMG stage marks a participant unusable for these and only these; anything else is a bug and
+    propagates with its traceback. A ValueError, so callers that catch ValueError keep working.
+    """
+
+
+class ShimmerFormatError(DataError):
     """A Shimmer export that cannot be read; the message names the file, the line and the problem."""
 
 

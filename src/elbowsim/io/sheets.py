@@ -1,59 +1,80 @@
-"""Cohort sheets: participants and trials, checked against each other and the raw folder."""
+"""Cohort sheets: participants and trials, each row checked against its JSON schema
+(``workflow/schemas/participants.schema.yaml``, ``trials.schema.yaml``), then against each other and the
+raw folder. Every bad cell is reported with the file, line, column, value and what is allowed."""
 
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 
-PARTICIPANT_COLUMNS = ("participant", "age_years", "sex", "height_m", "mass_kg", "dominant_arm")
-TRIAL_COLUMNS = ("participant", "trial", "kind", "muscle", "unit", "file")
-TRIAL_KINDS = ("mvc", "task")
+from elbowsim.io.recording import DataError
+from elbowsim.io.schema import SCHEMA_DIR, load_schema, schema_problems
+
+PARTICIPANTS_SCHEMA = SCHEMA_DIR / "participants.schema.yaml"
+TRIALS_SCHEMA = SCHEMA_DIR / "trials.schema.yaml"
+MAX_LISTED = 20  # a sheet with a systematic mistake would otherwise give one line per row
 
 
-class SheetError(ValueError):
+class SheetError(DataError):
     """A cohort sheet the pipeline cannot use; the message names the sheet, the row and the fix."""
 
 
-def _read(path: Path, columns: tuple[str, ...]) -> pd.DataFrame:
+def _cell(text: str, column_schema: Any) -> Any:
+    """The cell as the schema's type: a number column's text becomes a float when it parses."""
+    if isinstance(column_schema, dict) and column_schema.get("type") == "number":
+        try:
+            return float(text)
+        except ValueError:
+            return text  # the schema then reports the text, naming what is allowed
+    return text
+
+
+def _raise(path: Path, lines: list[str]) -> None:
+    shown = lines[:MAX_LISTED] + ([f"... and {len(lines) - MAX_LISTED} more"] if len(lines) > MAX_LISTED else [])
+    raise SheetError(f"{path}: fix these cells:\n  - " + "\n  - ".join(shown))
+
+
+def read_sheet(path: Path, schema_path: Path) -> pd.DataFrame:
+    """The sheet with every row valid under ``schema_path`` (number columns as floats)."""
     path = Path(path)
     if not path.exists():
         raise SheetError(f"{path}: sheet not found; check the cohort's entry in config/config.yaml")
-    table = pd.read_csv(path, dtype=str, keep_default_na=False)
-    missing = [c for c in columns if c not in table.columns]
+    schema = load_schema(schema_path)
+    try:
+        table = pd.read_csv(path, dtype=str, keep_default_na=False)
+    except pd.errors.EmptyDataError:
+        raise SheetError(f"{path}: empty; the sheet needs the header {schema['required']}") from None
+    missing = [c for c in schema["required"] if c not in table.columns]
     if missing:
-        raise SheetError(f"{path}: missing columns {missing}; the sheet needs {list(columns)}")
-    return table
+        raise SheetError(f"{path}: missing columns {missing}; the sheet needs {list(schema['required'])}")
+    columns = schema["properties"]
+    rows = [{c: _cell(v, columns.get(c)) for c, v in row.items()} for row in table.to_dict(orient="records")]
+    lines = [f"line {i + 2}, column {problem.path[0]!r}: {problem.message}"  # the header is line 1
+             for i, row in enumerate(rows) for problem in schema_problems(row, schema)]
+    if lines:
+        _raise(path, lines)
+    numbers = [c for c, s in columns.items() if s.get("type") == "number"]
+    return table.assign(**{c: [row[c] for row in rows] for c in numbers})
 
 
 def read_participants(path: Path) -> pd.DataFrame:
-    """The participants sheet with numeric height (m) and mass (kg); ids must be unique."""
-    table = _read(path, PARTICIPANT_COLUMNS)
+    """The participants sheet with numeric age, height (m) and mass (kg); ids must be unique."""
+    table = read_sheet(path, PARTICIPANTS_SCHEMA)
     dup = table["participant"][table["participant"].duplicated()].tolist()
     if dup:
         raise SheetError(f"{path}: participant ids {dup} appear more than once; ids must be unique")
-    for column in ("age_years", "height_m", "mass_kg"):
-        values = pd.to_numeric(table[column], errors="coerce")
-        bad = table.loc[values.isna(), "participant"].tolist()
-        if bad:
-            raise SheetError(f"{path}: column {column!r} is not a number for participants {bad}")
-        table[column] = values
-    out_of_range = table.loc[(table["height_m"] < 1.0) | (table["height_m"] > 2.5), "participant"].tolist()
-    if out_of_range:
-        raise SheetError(f"{path}: height_m outside 1.0-2.5 m for {out_of_range} (is it in cm? give metres)")
     return table
 
 
 def read_trials(path: Path, raw_dir: Path, participants: pd.DataFrame | None = None) -> pd.DataFrame:
     """The trials sheet; every file must exist under ``raw_dir``; kinds and participants are checked."""
-    table = _read(path, TRIAL_COLUMNS)
-    for i, row in enumerate(table.itertuples(index=False), start=2):
-        if row.kind not in TRIAL_KINDS:
-            raise SheetError(f"{path}, line {i}: kind {row.kind!r} is not one of {list(TRIAL_KINDS)}")
-        if row.kind == "mvc" and not row.muscle:
-            raise SheetError(f"{path}, line {i}: an mvc trial needs its muscle in the 'muscle' column")
-        if not (Path(raw_dir) / row.file).exists():
-            raise SheetError(f"{path}, line {i}: file {row.file!r} not found under {raw_dir}")
+    table = read_sheet(path, TRIALS_SCHEMA)
+    lines = [f"line {i}, column 'file': {row.file!r} not found under {raw_dir}"
+             for i, row in enumerate(table.itertuples(index=False), start=2) if not (Path(raw_dir) / row.file).exists()]
+    if lines:
+        _raise(Path(path), lines)
     if participants is not None:
         unknown = sorted(set(table["participant"]) - set(participants["participant"]))
         if unknown:

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from elbowsim.io.device import SHIMMER_CLOCK_HZ
-from elbowsim.io.recording import Gap
+from elbowsim.io.recording import DataError, Gap
 
 # A step longer than this many grid periods (plus the stamp resolution) is a gap: the brief's
 # 1.5 keeps single dropped samples (2 periods) detectable while jitter (<0.5 period) is not.
@@ -38,7 +38,7 @@ class Timebase:
     mean_step_ms: float  # mean step over rows not separated by a gap (before snapping)
 
 
-class TimebaseError(ValueError):
+class TimebaseError(DataError):
     """Timestamps that do not describe a Shimmer sampling grid; the message says why."""
 
 
@@ -64,6 +64,29 @@ def _sample_index(steps_ms: np.ndarray, period: float, quantum_ms: float) -> tup
     index[0] = 0
     np.cumsum(increments, out=index[1:])
     return index, is_gap
+
+
+def _best_grid(t: np.ndarray, steps: np.ndarray, mean_step: float, quantum_ms: float,
+               prefer_rate_hz: float | None) -> tuple[float, int, np.ndarray, np.ndarray]:
+    """(residual range, divisor, sample index, gap mask) of the 32768/N grid that fits the stamps best.
+
+    Grids that explain every stamp to within its resolution are all possible; of those, the preferred
+    rate, else the one nearest the mean step. Otherwise (jitter, precise stamps) the narrowest residual range.
+    """
+    centre = max(1, round(mean_step * SHIMMER_CLOCK_HZ / 1000.0))
+    fits = []
+    for divisor in range(max(1, centre - 1), centre + 2):
+        period = period_ms(divisor)
+        index, is_gap = _sample_index(steps, period, quantum_ms)
+        residual = t - index * period
+        fits.append((float(residual.max() - residual.min()), divisor, index, is_gap))
+    feasible = [f for f in fits if quantum_ms > 0 and f[0] <= quantum_ms]
+    preferred = None if prefer_rate_hz is None else round(SHIMMER_CLOCK_HZ / prefer_rate_hz)
+    if feasible and any(f[1] == preferred for f in feasible):
+        return next(f for f in feasible if f[1] == preferred)
+    if feasible:
+        return min(feasible, key=lambda f: abs(period_ms(f[1]) - mean_step))
+    return min(fits, key=lambda f: f[0])
 
 
 def estimate_timebase(
@@ -92,24 +115,7 @@ def estimate_timebase(
     if mean_step <= 0:
         raise TimebaseError("timestamps do not advance between regular rows")
 
-    centre = max(1, round(mean_step * SHIMMER_CLOCK_HZ / 1000.0))
-    fits = []
-    for divisor in range(max(1, centre - 1), centre + 2):
-        period = period_ms(divisor)
-        index, is_gap = _sample_index(steps, period, quantum_ms)
-        residual = t - index * period
-        fits.append((float(residual.max() - residual.min()), divisor, index, is_gap))
-    # Grids that explain every stamp to within its resolution are all possible; of those, the one
-    # nearest the mean step. Otherwise (jitter, precise stamps) the narrowest residual range.
-    feasible = [f for f in fits if quantum_ms > 0 and f[0] <= quantum_ms]
-    preferred = None if prefer_rate_hz is None else round(SHIMMER_CLOCK_HZ / prefer_rate_hz)
-    if feasible and any(f[1] == preferred for f in feasible):
-        best = next(f for f in feasible if f[1] == preferred)
-    elif feasible:
-        best = min(feasible, key=lambda f: abs(period_ms(f[1]) - mean_step))
-    else:
-        best = min(fits, key=lambda f: f[0])
-    spread, divisor, index, is_gap = best
+    spread, divisor, index, is_gap = _best_grid(t, steps, mean_step, quantum_ms, prefer_rate_hz)
     period = period_ms(divisor)
 
     # Short quantised files cannot pin the mean step better than ~2 quanta over the span.

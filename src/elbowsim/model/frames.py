@@ -87,38 +87,8 @@ def compute_frames(settings: ModelSettings, body_mass_kg: float, height_m: float
         dynamics=settings.dynamics, hand_load_kg=a.hand_load_kg,
         hand_load_lever_m=a.hand_load_lever_fraction * segment.forearm_length_m,
     )
-    fvs = settings.force_velocity
     n = len(motion.time_s)
-    blocks: list[dict[str, np.ndarray]] = []
-    for name in settings.active_muscles:
-        p = settings.muscles[name]
-        arm, mt_length = muscle_geometry(settings, name, motion.angle_deg)
-        if np.any(mt_length <= p.tendon_slack_length_m):
-            bad = motion.angle_deg[np.argmax(mt_length <= p.tendon_slack_length_m)]
-            raise ModelConfigError(
-                f"model.muscles.{name}: musculotendon length falls to the tendon slack length "
-                f"({p.tendon_slack_length_m} m) at {bad:g} deg, leaving no fibre; check tendon_slack_length_m "
-                "and mt_length_at_0_m (or the geometry table)"
-            )
-        length = fibre_length_norm(mt_length, p.tendon_slack_length_m, p.optimal_fibre_length_m, p.pennation_deg)
-        velocity = fibre_shortening_velocity_norm(arm, motion.angular_velocity_rad_s, p.optimal_fibre_length_m,
-                                                  p.pennation_deg)
-        f_length = active_force_length(length)
-        f_velocity = force_velocity(
-            velocity, c=fvs.c, v0=fvs.v0_L0_per_s, eccentric=fvs.eccentric, eccentric_max=fvs.eccentric_max,
-            eccentric_curvature=fvs.eccentric_curvature, cadova_a_prime_over_F0=fvs.cadova_a_prime_over_F0,
-            cadova_b_prime_norm=fvs.cadova_b_prime_m_s / p.optimal_fibre_length_m,
-        )
-        f_passive = passive_force_length(length)
-        cos_pennation = np.full(n, np.cos(np.radians(p.pennation_deg)))
-        f0 = np.full(n, p.max_isometric_force_N)
-        blocks.append({
-            "moment_arm_m": arm, "mt_length_m": mt_length, "fibre_length_norm": length,
-            "fibre_velocity_norm": velocity, "f_active_length": f_length, "f_velocity": f_velocity,
-            "f_passive": f_passive, "cos_pennation": cos_pennation, "max_isometric_force_N": f0,
-            "active_capacity_N": f0 * f_length * f_velocity * cos_pennation,
-            "passive_force_N": f0 * f_passive * cos_pennation,
-        })
+    blocks = [_muscle_columns(settings, name, motion) for name in settings.active_muscles]
     k = len(blocks)
     # Frame-major layout: frame j's muscles are rows j*k .. j*k + k-1.
     columns: dict[str, Any] = {
@@ -132,3 +102,37 @@ def compute_frames(settings: ModelSettings, body_mass_kg: float, height_m: float
     for col in FRAME_COLUMNS[6:]:
         columns[col] = np.stack([b[col] for b in blocks], axis=1).reshape(-1)
     return pd.DataFrame(columns, columns=list(FRAME_COLUMNS))
+
+
+def _muscle_columns(settings: ModelSettings, name: str, motion: Motion) -> dict[str, np.ndarray]:
+    """One muscle's columns of the frames table (geometry, fibre state, force factors, capacity) per frame."""
+    fvs = settings.force_velocity
+    n = len(motion.time_s)
+    p = settings.muscles[name]
+    arm, mt_length = muscle_geometry(settings, name, motion.angle_deg)
+    if np.any(mt_length <= p.tendon_slack_length_m):
+        bad = motion.angle_deg[np.argmax(mt_length <= p.tendon_slack_length_m)]
+        raise ModelConfigError(
+            f"model.muscles.{name}: musculotendon length falls to the tendon slack length "
+            f"({p.tendon_slack_length_m} m) at {bad:g} deg, leaving no fibre; check tendon_slack_length_m "
+            "and mt_length_at_0_m (or the geometry table)"
+        )
+    length = fibre_length_norm(mt_length, p.tendon_slack_length_m, p.optimal_fibre_length_m, p.pennation_deg)
+    velocity = fibre_shortening_velocity_norm(arm, motion.angular_velocity_rad_s, p.optimal_fibre_length_m,
+                                              p.pennation_deg)
+    f_length = active_force_length(length)
+    f_velocity = force_velocity(
+        velocity, c=fvs.c, v0=fvs.v0_L0_per_s, eccentric=fvs.eccentric, eccentric_max=fvs.eccentric_max,
+        eccentric_curvature=fvs.eccentric_curvature, cadova_a_prime_over_F0=fvs.cadova_a_prime_over_F0,
+        cadova_b_prime_norm=fvs.cadova_b_prime_m_s / p.optimal_fibre_length_m,
+    )
+    f_passive = passive_force_length(length)
+    cos_pennation = np.full(n, np.cos(np.radians(p.pennation_deg)))
+    f0 = np.full(n, p.max_isometric_force_N)
+    return {
+        "moment_arm_m": arm, "mt_length_m": mt_length, "fibre_length_norm": length,
+        "fibre_velocity_norm": velocity, "f_active_length": f_length, "f_velocity": f_velocity,
+        "f_passive": f_passive, "cos_pennation": cos_pennation, "max_isometric_force_N": f0,
+        "active_capacity_N": f0 * f_length * f_velocity * cos_pennation,
+        "passive_force_N": f0 * f_passive * cos_pennation,
+    }

@@ -22,13 +22,15 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 
+from elbowsim.io.recording import DataError
+
 PIGEON_VALID_RANGE_DEG = (0.0, 140.0)  # range of Pigeon et al.'s fits
 # Scale of each coefficient: c_k multiplies 10^-(2k-1) th^k (k >= 1).
 _PIGEON_SCALE = np.array([1.0, 1e-1, 1e-3, 1e-5, 1e-7, 1e-9])
 TABLE_COLUMNS = ("angle_deg", "muscle", "moment_arm_m", "mt_length_m")
 
 
-class GeometryTableError(ValueError):
+class GeometryTableError(DataError):
     """A geometry table that cannot be used; the message names the file, the problem and the fix."""
 
 

@@ -15,6 +15,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from elbowsim.compare.tables import solved_frames
 from elbowsim.emg.chain import rms_window_samples
 
 MODEL_SOURCES = {
@@ -30,6 +31,7 @@ def _p(text: str) -> str:
     return f"<p>{text}</p>"
 
 
+# Long: one methods section written paragraph by paragraph in reading order, each value tagged.
 def methods_html(cohort: Mapping[str, Any], emg: Mapping[str, Any], model: Mapping[str, Any],
                  criteria_labels: Sequence[str], methods: Sequence[str], solvers: Mapping[str, Any],
                  mvc: pd.DataFrame, n_participants: int, certified: Mapping[str, Any]) -> str:
@@ -150,10 +152,8 @@ def ground_truth_recovery(truth: pd.DataFrame, cohort_summary: pd.DataFrame) -> 
 
 
 def certification_summary(activations: pd.DataFrame, method: str = "global") -> pd.DataFrame:
-    """Per criterion of ``method``: frames, frames solved (every row solved, see comparison.solved_frames),
+    """Per criterion of ``method``: frames, frames solved (every row solved, see compare.tables.solved_frames),
     infeasible frames and the largest per-frame certified gap over the solved frames."""
-    from elbowsim.compare.comparison import solved_frames
-
     rows = []
     for criterion, part in activations[activations["method"] == method].groupby("criterion", sort=True):
         solved = solved_frames(part)
@@ -164,3 +164,39 @@ def certification_summary(activations: pd.DataFrame, method: str = "global") -> 
                      "n_infeasible": int(infeasible.sum()),
                      "max_certified_gap": float(gaps.max()) if len(gaps) else float("nan")})
     return pd.DataFrame(rows, columns=["criterion", "n_frames", "n_solved", "n_infeasible", "max_certified_gap"])
+
+
+def repeated_measures_html(method: str, n_participants: int) -> str:
+    """Why the criteria are compared the way ``comparison.repeated_measures`` says."""
+    why = ("Friedman's test with pairwise Wilcoxon signed-rank tests and Holm correction: the same participants are "
+           "measured under every criterion (repeated measures), the metrics are bounded and skewed, and with "
+           f"{n_participants} participants a rank test makes no normality assumption." if method == "friedman" else
+           "a linear mixed model (statsmodels MixedLM, metric ~ criterion, random intercept per participant): the "
+           "same participants are measured under every criterion, and the model gives effect sizes with their "
+           "uncertainty.")
+    return _p(f"Criteria are compared across participants as a repeated-measures question by {why}")
+
+
+def limitations_html(cohort: Mapping[str, Any], emg: Mapping[str, Any]) -> str:
+    """The study's limitations, with the sampling rate and cut-off of this cohort's configuration."""
+    fs = float(cohort["sampling_rate_hz"])
+    high = emg["bandpass"]["high_hz"]
+    limits = [f"The EMG was sampled at {fs:g} Hz, below the ISEK/SENIAM recommendation of at least 1000 Hz for "
+              f"surface EMG; the band-pass upper cut-off ({high:g} Hz) is "
+              f"{100 * high / (fs / 2):.0f} % of Nyquist and EMG power above it is aliased.",
+              "The model is planar and quasi-static with a rigid tendon; brachialis is not in the default muscle "
+              "set, so the flexor load is shared between biceps and brachioradialis only.",
+              "Near full extension the model's biceps is stretched beyond its optimal length and its passive force "
+              "(with the default geometry and parameters) exceeds the gravity moment, so the model predicts triceps "
+              "activity where the external moment is zero; this drives the triceps rows of the comparison.",
+              "Near full flexion brachioradialis has almost no active capacity (short fibres), so its predicted "
+              "activation there is nearly undetermined (shaded in Figs. 4 and 5).",
+              "Brachioradialis EMG is prone to crosstalk from the wrist extensors."]
+    if cohort.get("synthetic"):
+        limits.insert(0, "The data are SYNTHETIC: simulated by the project's own demo simulator. Its true "
+                         "activations are a physiologically shaped pattern (with co-contraction, antagonist bursts "
+                         "and per-participant variation), deliberately NOT the model's prediction, so the agreement "
+                         "between model and EMG here measures neither the pipeline's accuracy nor physiology, and "
+                         "the claims C1-C4 are shown to exercise the machinery, not as findings. How well the EMG "
+                         "chain recovers the true activation is shown in the table below.")
+    return "<ul>" + "".join(f"<li>{x}</li>" for x in limits) + "</ul>"

@@ -48,12 +48,12 @@ def render_html(notebook_path: Path, html_path: Path) -> None:
     html_path.write_text(body, encoding="utf-8")
 
 
-def file_checksums(paths: Iterable[str | Path]) -> list[dict[str, str]]:
-    """sha256 of each input file, for the report's provenance table."""
+def file_checksums(paths: Iterable[str | Path], root: str | Path | None = None) -> list[dict[str, str]]:
+    """sha256 of each input file, for the report's provenance table; ``file`` relative to ``root`` if given."""
     rows = []
     for path in sorted(map(str, paths)):
         digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
-        rows.append({"file": path, "sha256": digest})
+        rows.append({"file": str(Path(path).relative_to(root)) if root is not None else path, "sha256": digest})
     return rows
 
 

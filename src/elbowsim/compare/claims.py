@@ -1,0 +1,326 @@
+"""The paper's claims C1-C4 measured on the data, the co-activation measures they use, and the claims
+evaluated on each solver's solutions (definitions in docs/comparison.md)."""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from elbowsim.compare.metrics import comparison_metrics
+from elbowsim.compare.tables import (
+    ACTIVATION_COLUMNS,
+    COHORT_COLUMNS,
+    J1,
+    MIN_CAPACITY_FRACTION,
+    check_capacity_fraction,
+    check_number,
+    check_positive,
+    check_same_times,
+    emg_wide,
+    hill_criterion,
+    method_criterion_rows,
+    predicted_activation_table,
+    predicted_table,
+    require_columns,
+    solved_rows,
+)
+
+KS = (1, 2, 3, 4)
+
+
+CLAIM_STATEMENTS = {
+    "C1": "J1 and J2 differ little",
+    "C2": "k = 4 gives the lowest biceps, the highest brachioradialis and the most co-activation",
+    "C3": "k = 1 gives the highest biceps and a silent brachioradialis",
+    "C4": "k = 4 fits EMG best in mid-range and the triceps deviates most",
+}
+
+
+def coactivation_index(activations: pd.DataFrame, *, method: str, criterion: str) -> float:
+    """Mean over solved frames of the Falconer & Winter (1985) index 2 M_antagonist / (M_ag + M_antag).
+
+    Not part of any claim: computed on moments, which the moment constraint largely fixes, it barely
+    depends on the criterion (identical for k = 1..4 on the demo run).
+
+    Per frame, M_ag is the summed moment (``moment_Nm``) of the muscles acting in the direction of the
+    net muscle moment and M_antag the summed magnitude of those acting against it; 0 = no antagonist
+    activity, 1 = equal and opposite. Frames with no muscle moment are left out.
+    """
+    sel = method_criterion_rows(activations, method, criterion)
+    sel = sel[solved_rows(sel["status"]).groupby(sel["time_s"]).transform("all")]
+    moments = sel.pivot(index="time_s", columns="muscle", values="moment_Nm").to_numpy(dtype=float)
+    positive = np.where(moments > 0, moments, 0.0).sum(axis=1)
+    negative = np.where(moments < 0, -moments, 0.0).sum(axis=1)
+    total = positive + negative
+    keep = total > 0
+    if not keep.any():
+        return float("nan")
+    return float(np.mean(2.0 * np.minimum(positive, negative)[keep] / total[keep]))
+
+
+def flexor_coactivation(activations: pd.DataFrame, *, method: str, criterion: str,
+                        muscles: Sequence[str] = ("biceps", "brachioradialis"),
+                        min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
+                        frames: pd.DataFrame | None = None) -> float:
+    """Load sharing between synergists: cycle mean of min(a_1, a_2) of the two ``muscles``.
+
+    The common area of the two activation curves divided by the cycle time (Winter's co-contraction
+    overlap, without normalisation): 0 when either muscle is silent, large when both work together.
+    Averaged over frames where both activations are determined (see
+    :func:`~elbowsim.compare.tables.predicted_table`).
+    """
+    if len(muscles) != 2:
+        raise ValueError(f"flexor_coactivation needs exactly two muscles, got {list(muscles)}")
+    wide = predicted_activation_table(activations, method=method, criterion=criterion,
+                                      min_capacity_fraction=min_capacity_fraction, frames=frames)
+    _require_muscles(wide, muscles, "C2")
+    both = np.minimum(wide[muscles[0]].to_numpy(dtype=float), wide[muscles[1]].to_numpy(dtype=float))
+    return float(np.nanmean(both)) if np.isfinite(both).any() else float("nan")
+
+
+def _require_criteria(activations: pd.DataFrame, method: str, names: Iterable[str], claim: str) -> None:
+    have = set(activations.loc[activations["method"] == method, "criterion"])
+    missing = [n for n in names if n not in have]
+    if missing:
+        raise ValueError(f"claim {claim} needs criteria {missing} (method {method!r}) in the activations table; "
+                         "add them to the criteria list in config/config.yaml")
+
+
+def _require_muscles(table: pd.DataFrame, names: Iterable[str], claim: str) -> None:
+    missing = [n for n in names if n not in set(table.columns)]
+    if missing:
+        raise ValueError(f"claim {claim} needs muscles {missing}; add them to model.active_muscles")
+
+
+C1_QUANTITIES = ("normalised_force", "activation")
+_C1_TEXT = {"rms_normalised_force": "the muscle force normalised by F0", "rms_activation": "the activation"}
+
+
+def _rms(x: np.ndarray) -> float:
+    x = x[np.isfinite(x)]
+    return float(np.sqrt(np.mean(x * x))) if len(x) else float("nan")
+
+
+def j1_j2_differences(activations: pd.DataFrame, *, method: str = "global",
+                      ks: Sequence[int] = (1, 2, 3, 4), min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
+                      frames: pd.DataFrame | None = None) -> pd.DataFrame:
+    """J1 against each J2,k, per muscle: RMS over the cycle of the activation and normalised-force
+    differences and the largest activation difference with where it occurs.
+
+    Frames are those determined under both criteria (solved, muscle not ``zero_capacity``, active
+    capacity >= ``min_capacity_fraction`` * F0). Columns:
+    ``k``, ``muscle``, ``n_frames``, ``rms_activation``, ``rms_normalised_force`` (F/F0; NaN without a
+    ``normalised_force`` column), ``max_activation``, ``max_activation_time_s`` and
+    ``max_activation_capacity``: the muscle's active capacity there as a fraction of F0, recovered exactly
+    as (difference in F/F0) / (difference in activation) since the passive force is the same for both.
+    """
+    opts = {"method": method, "min_capacity_fraction": min_capacity_fraction, "frames": frames}
+    base_a = predicted_table(activations, criterion=J1, **opts)
+    has_force = "normalised_force" in activations.columns
+    base_f = predicted_table(activations, criterion=J1, value="normalised_force", **opts) if has_force else None
+    rows = []
+    for k in ks:
+        other_a = predicted_table(activations, criterion=hill_criterion(k), **opts).reindex_like(base_a)
+        other_f = (predicted_table(activations, criterion=hill_criterion(k), value="normalised_force",
+                                   **opts).reindex_like(base_f) if has_force else None)
+        for muscle in base_a.columns:
+            da = (other_a[muscle] - base_a[muscle]).to_numpy(dtype=float)
+            df = ((other_f[muscle] - base_f[muscle]).to_numpy(dtype=float) if has_force
+                  else np.full(da.shape, np.nan))
+            df = np.where(np.isfinite(da), df, np.nan)
+            finite = np.isfinite(da)
+            if finite.any():
+                i = int(np.nanargmax(np.abs(da)))
+                peak, at = float(abs(da[i])), float(base_a.index[i])
+                capacity = float(df[i] / da[i]) if peak > 1e-9 and np.isfinite(df[i]) else float("nan")
+            else:
+                peak = at = capacity = float("nan")
+            rows.append({"k": k, "muscle": muscle, "n_frames": int(finite.sum()), "rms_activation": _rms(da),
+                         "rms_normalised_force": _rms(df), "max_activation": peak, "max_activation_time_s": at,
+                         "max_activation_capacity": capacity})
+    return pd.DataFrame(rows)
+
+
+def _claim_c1(c1: pd.DataFrame, c1_quantity: str, little_threshold: float,
+              min_capacity_fraction: float) -> dict[str, Any]:
+    """C1 from :func:`j1_j2_differences`: the worst muscle and k decide; it holds only when both the
+    force (F/F0) and the activation differences are little."""
+    key = "rms_normalised_force" if c1_quantity == "normalised_force" else "rms_activation"
+    other = "rms_activation" if key == "rms_normalised_force" else "rms_normalised_force"
+    worst = c1.loc[c1[key].idxmax()]
+    worst_other = c1.loc[c1[other].idxmax()]
+    top = c1.loc[c1["max_activation"].idxmax()]
+    per_k = c1.groupby("k")[key].max()
+    unit = "F/F0" if key == "rms_normalised_force" else "activation"
+    other_unit = "activation" if unit == "F/F0" else "F/F0"
+    ok_key = bool(worst[key] <= little_threshold)
+    ok_other = bool(worst_other[other] <= little_threshold)
+    where = f"{top['muscle']} k{int(top['k'])} at t = {top['max_activation_time_s']:g} s"
+    if np.isfinite(top["max_activation_capacity"]):
+        where += f", active capacity {100 * top['max_activation_capacity']:.1f} % of F0"
+    force_ok, activation_ok = (ok_key, ok_other) if unit == "F/F0" else (ok_other, ok_key)
+    verdict = {(True, True): "holds on force and on activation", (True, False): "holds on force, not on activation",
+               (False, True): "holds on activation, not on force",
+               (False, False): "fails on force and on activation"}[(force_ok, activation_ok)]
+    return {"claim": "C1", "quantity": f"RMS over the cycle of {_C1_TEXT[key]} and of {_C1_TEXT[other]} "
+            f"(J1 - J2,k), per muscle and k = 1..4, determined frames only (active capacity >= "
+            f"{100 * min_capacity_fraction:g} % of F0); holds if the worst of BOTH <= {little_threshold:g}. "
+            "Also: max |a_J1 - a_J2,k| over frames",
+            "value": f"worst RMS {unit} {worst[key]:.4f} ({worst['muscle']} k{int(worst['k'])}; "
+            "per k " + ", ".join(f"k{k} {v:.4f}" for k, v in per_k.items())
+            + f"); worst RMS {other_unit} {worst_other[other]:.4f} "
+            f"({worst_other['muscle']} k{int(worst_other['k'])}); max |da| {top['max_activation']:.4f} "
+            f"({where}); {verdict}",
+            "holds": ok_key and ok_other}
+
+
+def _claims_c2_c3(pred: Mapping[str, pd.DataFrame], sharing: Mapping[int, float], sharing_muscles: Sequence[str],
+                  silent_threshold: float) -> list[dict[str, Any]]:
+    """C2: among k = 1..4, k = 4 has the lowest mean biceps, highest mean brachioradialis and the most
+    flexor load sharing (``sharing``, :func:`flexor_coactivation`). The moment-based Falconer-Winter index
+    is not reported: the moment constraint fixes the moments almost entirely, so it is the same for every
+    k. C3: k = 1 has the highest mean biceps; its brachioradialis never exceeds ``silent_threshold``."""
+    mean_act = {c: pred[c].mean(axis=0, skipna=True) for c in pred}
+    biceps = {k: float(mean_act[hill_criterion(k)]["biceps"]) for k in KS}
+    brachio = {k: float(mean_act[hill_criterion(k)]["brachioradialis"]) for k in KS}
+    holds2 = (min(biceps, key=biceps.get) == 4 and max(brachio, key=brachio.get) == 4
+              and max(sharing, key=sharing.get) == 4)
+    pair = "+".join(sharing_muscles)
+    c2 = {"claim": "C2", "quantity": "among k = 1..4: cycle-mean biceps activation (lowest?), cycle-mean "
+          f"brachioradialis activation (highest?), flexor co-activation = cycle-mean min(a) of {pair} "
+          "(highest?); determined frames only",
+          "value": "biceps " + _fmt(biceps) + "; brachioradialis " + _fmt(brachio) + f"; co-activation "
+          f"{pair} " + _fmt(sharing),
+          "holds": bool(holds2)}
+    brachio_peak = float(np.nanmax(pred[hill_criterion(1)]["brachioradialis"].to_numpy()))
+    holds3 = max(biceps, key=biceps.get) == 1 and brachio_peak <= silent_threshold
+    c3 = {"claim": "C3", "quantity": "among k = 1..4: cycle-mean biceps activation (highest?); peak "
+          f"brachioradialis activation at k = 1 (silent if <= {silent_threshold:g})",
+          "value": "biceps " + _fmt(biceps) + f"; brachioradialis peak k1 {brachio_peak:.4f}",
+          "holds": bool(holds3)}
+    return [c2, c3]
+
+
+def _claim_c4(pred: Mapping[str, pd.DataFrame], cohort_summary: pd.DataFrame, metrics: pd.DataFrame,
+              method: str, lo: float, hi: float) -> dict[str, Any]:
+    """C4: mid-range RMSE (mean over muscles) lowest for k = 4 among all criteria; triceps worst at k = 4."""
+    emg = emg_wide(cohort_summary, "cohort summary")
+    mid = {}
+    for c, table in pred.items():
+        t = table.index.to_numpy(dtype=float)
+        check_same_times(t, emg.index.to_numpy(dtype=float), "cohort summary")
+        window = (t >= lo - 1e-12) & (t <= hi + 1e-12)
+        muscles = [m for m in table.columns if m in emg.columns]
+        per_muscle = [np.sqrt(np.nanmean((table[m].to_numpy()[window] - emg[m].to_numpy(dtype=float)[window]) ** 2))
+                      for m in muscles]
+        mid[c] = float(np.mean(per_muscle))
+    cohort_rows = metrics[(metrics["level"] == "cohort") & (metrics["criterion"] == hill_criterion(4))]
+    if "method" in metrics.columns:
+        cohort_rows = cohort_rows[cohort_rows["method"] == method]
+    if cohort_rows.empty or "triceps" not in set(cohort_rows["muscle"]):
+        raise ValueError(f"metrics table lacks cohort rows for criterion {hill_criterion(4)!r}, method "
+                         f"{method!r} and muscle 'triceps'; compute comparison_metrics for that method")
+    rmse_k4 = cohort_rows.set_index("muscle")["rmse"].astype(float)
+    holds4 = min(mid, key=mid.get) == hill_criterion(4) and rmse_k4.idxmax() == "triceps"
+    return {"claim": "C4", "quantity": f"mean over muscles of RMSE vs cohort-mean EMG for {lo:g} <= t <= "
+            f"{hi:g} s (lowest for k = 4 among all criteria?); full-cycle cohort RMSE per muscle at k = 4 "
+            "(largest for triceps?)",
+            "value": "mid-range RMSE " + ", ".join(f"{_short(c)} {v:.4f}" for c, v in mid.items())
+            + "; k4 RMSE " + ", ".join(f"{m} {v:.4f}" for m, v in rmse_k4.items()),
+            "holds": bool(holds4)}
+
+
+def _check_claim_inputs(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metrics: pd.DataFrame,
+                        mid_range_s: tuple[float, float], c1_quantity: str) -> tuple[float, float]:
+    require_columns(activations, ACTIVATION_COLUMNS, "activations")
+    require_columns(cohort_summary, COHORT_COLUMNS, "cohort summary")
+    require_columns(metrics, ("level", "muscle", "criterion", "rmse"), "metrics")
+    lo, hi = (check_number(v, "mid_range_s") for v in mid_range_s)
+    if not lo < hi:
+        raise ValueError(f"mid_range_s must be (start, end) with start < end, got {mid_range_s}")
+    if c1_quantity not in C1_QUANTITIES:
+        raise ValueError(f"c1_quantity: must be one of {list(C1_QUANTITIES)}, got {c1_quantity!r}")
+    if c1_quantity == "normalised_force" and "normalised_force" not in activations.columns:
+        raise ValueError("activations table lacks column 'normalised_force' needed for C1 "
+                         "(c1_quantity='normalised_force'); re-run the optimisation stage or use 'activation'")
+    return lo, hi
+
+
+def paper_claims(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metrics: pd.DataFrame, *,
+                 method: str = "global", mid_range_s: tuple[float, float] = (0.5, 1.5),
+                 little_threshold: float = 0.05, silent_threshold: float = 0.01,
+                 c1_quantity: str = "normalised_force",
+                 sharing_muscles: Sequence[str] = ("biceps", "brachioradialis"),
+                 min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
+                 frames: pd.DataFrame | None = None) -> pd.DataFrame:
+    """The paper's claims C1-C4, each measured on the data.
+
+    Columns: ``claim``, ``statement``, ``quantity`` (what was measured), ``value`` (the numbers, as text),
+    ``holds`` (bool), ``method``. ``metrics`` are the cohort rows of
+    :func:`~elbowsim.compare.metrics.comparison_metrics` for this ``method`` (computed with the same
+    ``min_capacity_fraction``); every quantity uses determined rows
+    only: solved frames, neither ``zero_capacity`` nor active capacity < ``min_capacity_fraction`` * F0
+    (capacity from ``frames`` or recovered from ``activations``). C1 holds when the worst per-muscle RMS
+    difference over the cycle is <= ``little_threshold`` for BOTH F/F0 and the activation;
+    ``c1_quantity`` (``normalised_force`` or ``activation``) only chooses which is reported first. C2's
+    co-activation is :func:`flexor_coactivation` of ``sharing_muscles``.
+    """
+    lo, hi = _check_claim_inputs(activations, cohort_summary, metrics, mid_range_s, c1_quantity)
+    little_threshold = check_positive(little_threshold, "little_threshold")
+    silent_threshold = check_positive(silent_threshold, "silent_threshold")
+    min_capacity_fraction = check_capacity_fraction(min_capacity_fraction)
+    det = {"min_capacity_fraction": min_capacity_fraction, "frames": frames}
+    hill = [hill_criterion(k) for k in KS]
+    _require_criteria(activations, method, [J1, *hill], "C1-C4")
+    pred = {c: predicted_activation_table(activations, method=method, criterion=c, **det) for c in [J1, *hill]}
+    for c in pred:
+        _require_muscles(pred[c], ("biceps", "brachioradialis", "triceps"), "C2-C4")
+    c1 = j1_j2_differences(activations, method=method, **det)
+    sharing = {k: flexor_coactivation(activations, method=method, criterion=hill_criterion(k),
+                                      muscles=sharing_muscles, **det) for k in KS}
+    rows = [_claim_c1(c1, c1_quantity, little_threshold, min_capacity_fraction),
+            *_claims_c2_c3(pred, sharing, sharing_muscles, silent_threshold),
+            _claim_c4(pred, cohort_summary, metrics, method, lo, hi)]
+    table = pd.DataFrame(rows)
+    table.insert(1, "statement", table["claim"].map(CLAIM_STATEMENTS))
+    table["method"] = method
+    return table[["claim", "statement", "quantity", "value", "holds", "method"]]
+
+
+def _fmt(values: Mapping[int, float]) -> str:
+    return ", ".join(f"k{k} {v:.4f}" for k, v in values.items())
+
+
+def _short(criterion: str) -> str:
+    if criterion == J1:
+        return "J1"
+    m = re.fullmatch(r"hill_langmuir_k(\d+)", criterion)
+    return f"k{m.group(1)}" if m else criterion
+
+
+def claims_by_solver(activations: pd.DataFrame, cohort_summary: pd.DataFrame, *, delay_s: float,
+                     lag_search_s: float, onset_threshold: float,
+                     min_capacity_fraction: float = MIN_CAPACITY_FRACTION, frames: pd.DataFrame | None = None,
+                     **claim_options: Any) -> pd.DataFrame:
+    """The claims evaluated on the global optimum and on SLSQP's solutions: does any conclusion change?
+
+    Columns: ``claim``, ``statement``, ``quantity``, ``value_global``, ``holds_global``, ``value_slsqp``,
+    ``holds_slsqp``, ``conclusion_changes``. ``claim_options`` go to :func:`paper_claims`; the same
+    ``min_capacity_fraction`` (and ``frames``) decide the determined rows of metrics and claims.
+    """
+    per_method = {}
+    det = {"min_capacity_fraction": min_capacity_fraction, "frames": frames}
+    for m in ("global", "slsqp"):
+        metrics = comparison_metrics(activations, None, cohort_summary, method=m, delay_s=delay_s,
+                                     lag_search_s=lag_search_s, onset_threshold=onset_threshold, **det)
+        per_method[m] = paper_claims(activations, cohort_summary, metrics, method=m, **det, **claim_options)
+    g, s = per_method["global"], per_method["slsqp"]
+    out = g[["claim", "statement", "quantity"]].copy()
+    out["value_global"], out["holds_global"] = g["value"], g["holds"]
+    out["value_slsqp"], out["holds_slsqp"] = s["value"].to_numpy(), s["holds"].to_numpy()
+    out["conclusion_changes"] = out["holds_global"] != out["holds_slsqp"]
+    return out

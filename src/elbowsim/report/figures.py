@@ -1,0 +1,194 @@
+"""The paper's figures: Fig. 3 (the criteria as functions of normalised force), Fig. 4 (predicted
+activations) and Fig. 5 (predictions against EMG), with the low-capacity frames shaded."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from matplotlib.figure import Figure
+
+from elbowsim.compare.tables import J1, criterion_order, low_capacity_table, predicted_activation_table
+from elbowsim.optimise.criteria import HillLangmuir, SumSquaredActivation
+from elbowsim.report.style import (
+    CRITERION_COLOURS,
+    EMG_COLOUR,
+    LOW_CAPACITY_COLOUR,
+    LOW_CAPACITY_FRACTION,
+    Y_LIMIT_FACTOR,
+    criterion_colour,
+    criterion_label,
+    new_figure,
+    require_table_columns,
+    select_muscles,
+)
+
+# ------------------------------------------------------------------------------------------ Fig. 3
+
+def plot_objective_functions(*, ks: Sequence[int] = (1, 2, 3, 4), half_saturation: float = 0.5,
+                             n_points: int = 201) -> Figure:
+    """Fig. 3: per-muscle cost against normalised force x = F/F0, corrected form beside the printed one.
+
+    Left: J1's a² drawn with a = x, i.e. assuming F = F0 a (the legend says so), and the Hill-Langmuir occupancy
+    G_k(x) = (x/h)^k / (1 + (x/h)^k), h = ``half_saturation``. Right: the paper's printed
+    1 / (1 + (x/2)^k), which decreases with force. Every curve is computed by the criteria module's own
+    ``objective`` (``SumSquaredActivation``, ``HillLangmuir`` with ``form`` corrected / as_printed), so
+    the figure shows exactly what the optimiser minimises.
+    """
+    if not 0 < half_saturation <= 1:
+        raise ValueError(f"half_saturation must be in (0, 1], got {half_saturation}")
+    x = np.linspace(0.0, 1.0, n_points)
+    fig, axes = new_figure(1, 2, width=7.0, height=3.0, sharey=True)
+    titles = ("Corrected: Hill-Langmuir occupancy $G_k$", "As printed: $1/(1 + (F/2F_0)^k)$")
+    j1 = SumSquaredActivation().muscle_cost(x)
+    for ax, title, printed in zip(axes[0], titles, (False, True), strict=True):
+        # J1 is a cost on activation; drawn against F/F0 it assumes F = F0 a (no passive force, full capacity).
+        ax.plot(x, j1, color=CRITERION_COLOURS[J1], label="J1: $a^2$ (with $a = F/F_0$)")
+        for k in ks:
+            # The printed "2 F0" is F0 / h at the paper's h = 0.5 (see criteria.HillLangmuir).
+            criterion = (HillLangmuir(k, 0.5, form="as_printed") if printed
+                         else HillLangmuir(k, half_saturation, form="corrected"))
+            ax.plot(x, criterion.muscle_cost(x), color=criterion_colour(f"hill_langmuir_k{k}"), label=f"k = {k}")
+        ax.set_title(title)
+        ax.set_xlabel("Normalised force $F/F_0$ (–)")
+        ax.set_xlim(0, 1)
+        ax.set_ylim(0, 1.05)
+    axes[0, 0].set_ylabel("Cost per muscle (–)")
+    handles, labels = axes[0, 0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="outside right center")
+    return fig
+
+
+# ------------------------------------------------------------------------------------------ Fig. 4
+
+def _runs(times: np.ndarray, mask: np.ndarray) -> list[tuple[float, float]]:
+    """(start, end) of each run of consecutive True frames, widened by half a frame on each side."""
+    if not mask.any():
+        return []
+    half = 0.5 * float(np.median(np.diff(times))) if len(times) > 1 else 0.5
+    edges = np.diff(np.concatenate([[0], mask.astype(int), [0]]))
+    starts, ends = np.flatnonzero(edges == 1), np.flatnonzero(edges == -1) - 1
+    return [(float(times[a]) - half, float(times[b]) + half) for a, b in zip(starts, ends, strict=True)]
+
+
+def _low_capacity(activations: pd.DataFrame, method: str, frames: pd.DataFrame | None,
+                  fraction: float) -> pd.DataFrame:
+    return low_capacity_table(activations, method=method, min_capacity_fraction=fraction, frames=frames)
+
+
+def _shade_and_limit(ax: Any, muscle: str, low: pd.DataFrame, fraction: float,
+                     lines: Sequence[tuple[pd.Series, str | None]], other_top: float, limit_y: bool) -> None:
+    """Shade the low-capacity frames of ``muscle``; if the lines reach far higher there than elsewhere,
+    limit the y-axis to the rest and mark the points beyond it (a legend entry gives their maximum)."""
+    mask = low[muscle] if muscle in low.columns else pd.Series(False, index=low.index)
+    for i, (a, b) in enumerate(_runs(mask.index.to_numpy(dtype=float), mask.to_numpy(dtype=bool))):
+        ax.axvspan(a, b, color=LOW_CAPACITY_COLOUR, linewidth=0, zorder=0,
+                   label=f"active capacity < {100 * fraction:g} % of F0 (undetermined: not in metrics)"
+                   if i == 0 else None)
+    if not limit_y or not mask.any():
+        return
+    inside, outside = [other_top], [other_top]
+    for series, _ in lines:
+        m = mask.reindex(series.index, fill_value=False).to_numpy(dtype=bool)
+        v = series.to_numpy(dtype=float)
+        inside += list(v[m & np.isfinite(v)])
+        outside += list(v[~m & np.isfinite(v)])
+    top_in, top_out = float(np.nanmax(inside)), float(np.nanmax(outside))
+    if not (top_out > 0 and top_in > Y_LIMIT_FACTOR * top_out):
+        return
+    limit = 1.15 * top_out
+    bottom = min(0.0, ax.get_ylim()[0])
+    ax.set_ylim(bottom, limit)
+    for series, colour in lines:
+        v = series.to_numpy(dtype=float)
+        beyond = np.isfinite(v) & (v > limit)
+        if beyond.any():
+            ax.plot(series.index.to_numpy(dtype=float)[beyond], np.full(beyond.sum(), limit), linestyle="none",
+                    marker="^", markersize=4, color=colour, clip_on=False)
+    ax.plot([], [], linestyle="none", marker="^", markersize=4, color="0.3",
+            label=f"{muscle}: y-axis cut at {limit:.2f}; values up to {top_in:.2f} (▲) in shaded frames")
+
+
+def _figure_legend(fig: Figure, axes: np.ndarray) -> None:
+    """One legend for the figure: every labelled artist of every panel, first occurrence of each label."""
+    seen: dict[str, Any] = {}
+    for ax in axes.ravel():
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            seen.setdefault(label, handle)
+    fig.legend(list(seen.values()), list(seen.keys()), loc="outside right center")
+
+
+def plot_predicted_activations(activations: pd.DataFrame, *, method: str = "global",
+                               criteria: Sequence[str] | None = None,
+                               muscles: Sequence[str] | None = None, frames: pd.DataFrame | None = None,
+                               low_capacity_fraction: float = LOW_CAPACITY_FRACTION,
+                               limit_y: bool = True) -> Figure:
+    """Fig. 4: predicted activation over the cycle, one panel per muscle, one line per criterion.
+
+    Unsolved frames and ``zero_capacity`` rows (activation undetermined) are gaps in the lines. Frames
+    where the muscle's active capacity is below ``low_capacity_fraction`` of F0 (default: the metrics'
+    threshold :data:`elbowsim.compare.tables.MIN_CAPACITY_FRACTION`) are drawn but shaded: the metrics and
+    claims leave them out as undetermined (capacity
+    from ``frames``, else recovered from the table, see :func:`~elbowsim.compare.tables.active_capacity_fraction`). When the lines
+    reach more than 1.5 times higher inside the shaded frames than elsewhere and ``limit_y``, the y-axis
+    is limited to the rest, the points beyond it are marked ▲ at the top edge and the legend says so.
+    """
+    require_table_columns(activations, ("criterion", "method", "time_s", "muscle", "activation", "status"), "activations")
+    names = criterion_order(activations.loc[activations["method"] == method, "criterion"].unique()) \
+        if criteria is None else list(criteria)
+    muscle_list = select_muscles(activations, muscles)
+    low = _low_capacity(activations, method, frames, low_capacity_fraction)
+    fig, axes = new_figure(1, len(muscle_list), width=2.6 * len(muscle_list) + 2.2, height=2.8)
+    lines: dict[str, list[tuple[pd.Series, str | None]]] = {m: [] for m in muscle_list}
+    for name in names:
+        # Shaded (low-capacity) values are drawn, so the figure shows what the metrics leave out.
+        wide = predicted_activation_table(activations, method=method, criterion=name, min_capacity_fraction=0.0)
+        for ax, muscle in zip(axes[0], muscle_list, strict=True):
+            ax.plot(wide.index, wide[muscle], color=criterion_colour(name), label=criterion_label(name))
+            lines[muscle].append((wide[muscle], criterion_colour(name)))
+    for ax, muscle in zip(axes[0], muscle_list, strict=True):
+        _shade_and_limit(ax, muscle, low, low_capacity_fraction, lines[muscle], 0.0, limit_y)
+        ax.set_title(muscle)
+        ax.set_xlabel("Time (s)")
+    axes[0, 0].set_ylabel("Activation (–)")
+    _figure_legend(fig, axes)
+    return fig
+
+
+# ------------------------------------------------------------------------------------------ Fig. 5
+
+def plot_prediction_vs_emg(activations: pd.DataFrame, cohort_summary: pd.DataFrame, *, method: str = "global",
+                           criteria: Sequence[str] = ("hill_langmuir_k4", J1),
+                           muscles: Sequence[str] | None = None, frames: pd.DataFrame | None = None,
+                           low_capacity_fraction: float = LOW_CAPACITY_FRACTION,
+                           limit_y: bool = True) -> Figure:
+    """Fig. 5: cohort EMG mean +/- SD (fraction of MVC) with the predictions of ``criteria``, per muscle.
+
+    Gaps, shading of low-capacity frames and the y-axis limit as in :func:`plot_predicted_activations`
+    (the EMG band always stays inside the axis).
+    """
+    require_table_columns(cohort_summary, ("time_s", "muscle", "mean", "sd"), "cohort summary")
+    muscle_list = select_muscles(cohort_summary, muscles)
+    low = _low_capacity(activations, method, frames, low_capacity_fraction)
+    fig, axes = new_figure(1, len(muscle_list), width=2.6 * len(muscle_list) + 2.4, height=2.8)
+    for ax, muscle in zip(axes[0], muscle_list, strict=True):
+        emg = cohort_summary[cohort_summary["muscle"] == muscle].sort_values("time_s")
+        t, mean, sd = (emg[c].to_numpy(dtype=float) for c in ("time_s", "mean", "sd"))
+        ax.fill_between(t, mean - sd, mean + sd, color=EMG_COLOUR, alpha=0.25, linewidth=0, label="EMG ± SD")
+        ax.plot(t, mean, color=EMG_COLOUR, linestyle="--", label="EMG mean")
+        lines = []
+        for name in criteria:
+            wide = predicted_activation_table(activations, method=method, criterion=name, min_capacity_fraction=0.0)
+            if muscle not in wide.columns:
+                raise ValueError(f"activations lack muscle {muscle!r} for criterion {name!r}")
+            ax.plot(wide.index, wide[muscle], color=criterion_colour(name), label=criterion_label(name))
+            lines.append((wide[muscle], criterion_colour(name)))
+        emg_top = float(np.nanmax(mean + sd)) if len(mean) else 0.0
+        _shade_and_limit(ax, muscle, low, low_capacity_fraction, lines, emg_top, limit_y)
+        ax.set_title(muscle)
+        ax.set_xlabel("Time (s)")
+    axes[0, 0].set_ylabel("Activation / EMG (fraction of MVC)")
+    _figure_legend(fig, axes)
+    return fig

@@ -1,0 +1,47 @@
+"""The report's tables derived from the results tables: selections, summaries and flags (no text)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+
+COHORT_METRIC_COLUMNS = ("muscle", "criterion", "rmse", "pearson_r", "r_ci_low", "r_ci_high", "p_value",
+                         "rmse_delayed", "pearson_r_delayed", "lag_s", "lag_at_bound", "sg_combined", "note")
+
+
+def cohort_metric_table(metrics: pd.DataFrame) -> pd.DataFrame:
+    """The cohort rows of the metrics table, the reported columns only, sorted by muscle and criterion."""
+    cohort = metrics[metrics["level"] == "cohort"]
+    columns = [c for c in COHORT_METRIC_COLUMNS if c in cohort]
+    return cohort[columns].sort_values(["muscle", "criterion"])
+
+
+def participant_metric_summary(metrics: pd.DataFrame, columns: tuple[str, ...] = ("rmse", "pearson_r"),
+                               decimals: int = 4) -> pd.DataFrame:
+    """Per muscle and criterion: mean and SD across participants of each metric (``rmse_mean``, ...)."""
+    part = metrics[metrics["level"] == "participant"]
+    summary = part.groupby(["muscle", "criterion"])[list(columns)].agg(["mean", "std"]).round(decimals)
+    summary.columns = [f"{a}_{b}" for a, b in summary.columns]
+    return summary.reset_index()
+
+
+def split_criteria_tests(tests: pd.DataFrame) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """(omnibus rows, pairwise rows) of the criteria tests; a pairwise row names a ``criterion_b``."""
+    pairwise = tests["criterion_b"].notna() & (tests["criterion_b"].astype(str) != "")
+    return tests[~pairwise], tests[pairwise]
+
+
+def qc_flags(qc: pd.DataFrame) -> pd.DataFrame:
+    """The QC rows with at least one flag raised; flag columns are the boolean ones (object dtype once
+    excluded participants' rows are added, so the values are checked, not the dtype)."""
+    flag_columns = [c for c in qc.columns
+                    if qc[c].notna().any() and qc[c].dropna().map(lambda x: isinstance(x, (bool, np.bool_))).all()]
+    if not flag_columns:
+        return qc.iloc[0:0]
+    return qc[qc[flag_columns].fillna(False).astype(bool).any(axis=1)]
+
+
+def certified_notes(certification: pd.DataFrame) -> dict[str, str]:
+    """Per criterion of :func:`~elbowsim.report.content.certification_summary`: "n/N frames certified, largest gap g"."""
+    return {r.criterion: f"{r.n_solved}/{r.n_frames} frames certified, largest gap {r.max_certified_gap:.1e}"
+            for r in certification.itertuples()}
