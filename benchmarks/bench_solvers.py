@@ -1,21 +1,22 @@
 """Benchmark: global vs per-frame SLSQP vs batched cvxpy, on the default model and on random frames.
 
 Run on demand (not a test):  .venv/bin/python benchmarks/bench_solvers.py [--random-frames 20000]
-Prints the compile and load time of the compiled Hill-Langmuir kernel, then a markdown table per frame set:
-solver wall times measured in the same run (the solver alone, as ``solve`` records it in
-``attrs["wall_time_s"]``, the same measure for every method), their ratios, the same ratio end to end (the
-whole ``solve`` call, with the table assembly every method shares), and the distribution of objective
-differences (method - global) per criterion.
+Prints, first, what a fresh process sees (cold: nothing imported or cached): the time to import the
+solvers and run a first Hill-Langmuir solve, and the optimise job's work on the default model (every
+criterion with global and SLSQP, as ``solve_all`` runs it) with the global / SLSQP ratio of their
+wall times. Then a markdown table per frame set (warm): solver wall times measured in the same run (the
+solver alone, as ``solve`` records it in ``attrs["wall_time_s"]``, the same measure for every method),
+their ratios, the same ratio end to end (the whole ``solve`` call, with the table assembly every method
+shares), and the distribution of objective differences (method - global) per criterion.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
+import json
 import platform
 import subprocess
 import sys
-import tempfile
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -83,7 +84,7 @@ def run(problem: Problem, name: str, repeats: int) -> list[str]:
     lines = []
     for entry in CRITERIA:
         crit = criterion_from_config(entry)
-        solve(problem, crit)  # warm-up: the compiled kernel is loaded once per process
+        solve(problem, crit)  # warm-up: the first call builds and caches the inverse-slope table
         ours, g_core, g_total = best_of(lambda crit=crit: solve(problem, crit), repeats)
         slsqp, s_core, s_total = timed(lambda crit=crit: solve(problem, crit, "slsqp", start=0.1))
         g = frame_objective(ours)
@@ -108,21 +109,45 @@ def run(problem: Problem, name: str, repeats: int) -> list[str]:
     return lines
 
 
-def kernel_start_times() -> tuple[float, float]:
-    """Seconds for a new process to import elbowsim and solve one Hill-Langmuir problem: with an empty
-    numba cache (compiling the kernel) and then with that cache filled (loading it)."""
-    code = ("import time; t = time.perf_counter(); "
-            "from elbowsim.optimise.criteria import criterion_from_config; from elbowsim.optimise.problem import Problem; "
-            "from elbowsim.optimise.solve import solve; import numpy as np; "
-            "p = Problem(np.zeros(1), ('a', 'b'), np.array([[0.03, 0.02]]), np.array([[900.0, 300.0]]), "
-            "np.zeros((1, 2)), np.array([1000.0, 300.0]), np.array([10.0])); "
-            "solve(p, criterion_from_config({'name': 'hill_langmuir', 'k': 3})); "
-            "print(time.perf_counter() - t)")
-    with tempfile.TemporaryDirectory() as cache:
-        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
-        times = [float(subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True,
-                                      check=True).stdout) for _ in range(2)]
-    return times[0], times[1]
+# Run in a new process: nothing of elbowsim imported, no table cached.
+_FIRST_SOLVE = """
+import time
+t = time.perf_counter()
+import numpy as np
+from elbowsim.optimise.criteria import criterion_from_config
+from elbowsim.optimise.problem import Problem
+from elbowsim.optimise.solve import solve
+imported = time.perf_counter() - t
+p = Problem(np.zeros(1), ('a', 'b'), np.array([[0.03, 0.02]]), np.array([[900.0, 300.0]]), np.zeros((1, 2)),
+            np.array([1000.0, 300.0]), np.array([10.0]))
+solve(p, criterion_from_config({'name': 'hill_langmuir', 'k': 3}))
+print(imported, time.perf_counter() - t)
+"""
+_COLD_JOB = """
+import json, sys
+sys.path.insert(0, sys.argv[1])
+from bench_solvers import CRITERIA, default_problem
+from elbowsim.optimise.criteria import criterion_from_config
+from elbowsim.optimise.solve import solve_all
+table = solve_all(default_problem(), [criterion_from_config(e) for e in CRITERIA], ["global", "slsqp"],
+                  slsqp={"start": 0.1})
+print(json.dumps(table.attrs["wall_time_s"]))
+"""
+
+
+def cold_start() -> tuple[float, float]:
+    """Seconds for a new process to import the solvers, and to import them and solve one Hill-Langmuir
+    problem."""
+    out = subprocess.run([sys.executable, "-c", _FIRST_SOLVE], capture_output=True, text=True, check=True)
+    imported, first = (float(x) for x in out.stdout.split())
+    return imported, first
+
+
+def cold_job() -> dict[str, float]:
+    """The optimise job's solver wall times (label/method -> seconds) in a new process."""
+    out = subprocess.run([sys.executable, "-c", _COLD_JOB, str(Path(__file__).resolve().parent)],
+                         capture_output=True, text=True, check=True)
+    return json.loads(out.stdout)
 
 
 def main() -> None:
@@ -130,11 +155,22 @@ def main() -> None:
     parser.add_argument("--random-frames", type=int, default=20000)
     parser.add_argument("--repeats", type=int, default=20, help="global timing: best of this many runs")
     args = parser.parse_args()
-    compile_s, load_s = kernel_start_times()
+    imported, first = cold_start()
+    job = cold_job()
     print(f"python {platform.python_version()} on {platform.machine()}; SLSQP start 0.1, ftol 1e-10, "
           "maxiter 200; cvxpy CLARABEL")
-    print(f"new process, import + first Hill-Langmuir solve: {compile_s:.1f} s with an empty numba cache "
-          f"(compiles the kernel), {load_s:.2f} s with it filled")
+    print(f"new process: import of the solvers {imported:.2f} s; import + first Hill-Langmuir solve {first:.2f} s")
+    print("cold optimise job on the default 201 frames (new process, every criterion, global and SLSQP):")
+    print("| criterion | global | SLSQP | global / SLSQP |")
+    print("|---|---|---|---|")
+    for entry in CRITERIA:
+        label = criterion_from_config(entry).label
+        g, s = job[f"{label}/global"], job[f"{label}/slsqp"]
+        print(f"| {label} | {g * 1e3:.2f} ms | {s:.3f} s | {g / s:.4f} |")
+    g_all = sum(v for k, v in job.items() if k.endswith("/global"))
+    s_all = sum(v for k, v in job.items() if k.endswith("/slsqp"))
+    print(f"| all | {g_all * 1e3:.2f} ms | {s_all:.3f} s | **{g_all / s_all:.4f}** |")
+    print()
     print("| frames | criterion | global | global / frame | SLSQP | SLSQP / global | end to end | "
           "SLSQP worse (>1e-9) | global worse (>1e-9) | median diff | p95 diff | max diff | min diff | "
           "SLSQP failed | max certified gap | cvxpy |")

@@ -8,11 +8,11 @@ import pytest
 from elbowsim.optimise.criteria import (
     CRITERIA,
     Criterion,
-    CriterionConfigError,
     SigmoidShape,
     criterion_from_config,
 )
 from elbowsim.optimise.power_law import FrameArrays
+from elbowsim.optimise.sigmoid_inverse import phi, phi_table
 
 
 def one_frame(active: list[float], passive: list[float], f0: list[float]) -> FrameArrays:
@@ -35,25 +35,6 @@ def one_frame(active: list[float], passive: list[float], f0: list[float]) -> Fra
 ])
 def test_labels(entry: dict, label: str) -> None:
     assert criterion_from_config(entry).label == label
-
-
-@pytest.mark.parametrize(("entry", "message"), [
-    ({"name": "hill_langmiur", "k": 2}, r"criteria\.name: unknown criterion 'hill_langmiur'; allowed: .*hill_langmuir"),
-    ({"k": 2}, r"criteria\.name: unknown criterion None"),
-    ({"name": "hill_langmuir"}, r"criteria\.hill_langmuir\.k: required"),
-    ({"name": "hill_langmuir", "k": 0.5}, r"criteria\.hill_langmuir\.k: must be >= 1 .*got 0\.5"),
-    ({"name": "hill_langmuir", "k": "3"}, r"criteria\.hill_langmuir\.k: must be a finite number"),
-    ({"name": "hill_langmuir", "k": 2, "half_saturation": 0}, r"half_saturation: must be > 0"),
-    ({"name": "hill_langmuir", "k": 2, "force": "passive"}, r"\.force: must be one of total, active"),
-    ({"name": "hill_langmuir", "k": 2, "form": "printed"}, r"\.form: must be one of corrected, as_printed"),
-    ({"name": "hill_langmuir", "k": 2, "p": 3}, r"criteria\.p: not a parameter of hill_langmuir; allowed"),
-    ({"name": "activation_power", "p": 1}, r"criteria\.activation_power\.p: must be > 1"),
-    ({"name": "activation_power"}, r"criteria\.activation_power\.p: required"),
-    ({"name": "sum_squared_activation", "k": 2}, r"criteria\.k: not a parameter of sum_squared_activation"),
-])
-def test_bad_entries_name_the_key(entry: dict, message: str) -> None:
-    with pytest.raises(CriterionConfigError, match=message):
-        criterion_from_config(entry)
 
 
 def test_config_draft_entries_all_build() -> None:
@@ -113,33 +94,35 @@ def test_sigmoid_inflection_and_curvature() -> None:
 @pytest.mark.parametrize(("k", "decreasing"), [(2.0, False), (3.0, False), (4.0, False), (2.5, False),
                                               (2.0, True), (4.0, True)])
 def test_inverse_slope_on_the_convex_side_matches_root_finding(k: float, decreasing: bool) -> None:
-    # The kernel's phi (table lookup + Newton steps) against SciPy's brentq on g'(y) = mu, over the
-    # whole convex side (many values near the inflection, where g'' vanishes) and beyond its ends (clamped).
+    # phi (table lookup + Newton steps) against SciPy's brentq on g'(y) = mu, over the
+    # whole convex side (many values near the inflection, where g'' vanishes, and near its other end, where
+    # it vanishes too for the corrected form) and beyond its ends (clamped).
     from scipy.optimize import brentq
-
-    from elbowsim.optimise.sigmoid import _phi, _phi_table
 
     shape = SigmoidShape(k, decreasing=decreasing)
     y_i = shape.inflection
     lo, hi = (0.0, y_i) if not decreasing else (y_i, 6.0)
-    tab = _phi_table(shape, lo, hi)
-    ik = shape.integer_k
+    tab = phi_table(shape, lo, hi)
 
     def slope(y: float) -> float:
         return float(shape.d1(np.array([y]))[0])
 
     rng = np.random.default_rng(3)
     ys = np.concatenate([rng.uniform(lo, hi, 300), y_i + (hi - lo) * 10.0 ** -rng.uniform(2, 8, 100) * (
-        -1 if not decreasing else 1)])
+        -1 if not decreasing else 1), lo + (hi - lo) * 10.0 ** -rng.uniform(2, 6, 50)])
     for y in ys:
         mu = slope(y)
         expected = brentq(lambda t, mu=mu: slope(t) - mu, lo, hi, xtol=1e-15, rtol=1e-15)
-        got = _phi(mu, tab, shape.k, ik, shape.decreasing)
+        got = phi(np.array([mu]), tab, shape)[0]
         # Near the inflection g' is flat, so y is fixed by mu only to about sqrt(rounding).
         tol = 1e-12 + 1e-7 * float(abs(y - y_i) < 1e-3 * (hi - lo))
         assert abs(got - expected) <= tol * max(1.0, abs(expected)), (y, got, expected)
-    assert _phi(slope(lo) - 1.0, tab, shape.k, ik, shape.decreasing) == lo
-    assert _phi(slope(hi) + 1.0, tab, shape.k, ik, shape.decreasing) == hi
+    assert phi(np.array([slope(lo) - 1.0]), tab, shape)[0] == lo
+    assert phi(np.array([slope(hi) + 1.0]), tab, shape)[0] == hi
+    # Vectorised: the same values as one call per point, NaN passed through.
+    mus = np.array([slope(y) for y in ys[:50]] + [np.nan])
+    one_by_one = [phi(np.array([mu]), tab, shape)[0] for mu in mus]
+    np.testing.assert_array_equal(phi(mus, tab, shape), one_by_one)
 
 
 def test_convexity_flags() -> None:

@@ -7,15 +7,16 @@ muscles arrays); ``label`` is the name written in the activations table.
 
 from __future__ import annotations
 
-import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping
-from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
 
+from elbowsim.optimise.min_max import solve_min_max
 from elbowsim.optimise.power_law import FrameArrays, GlobalSolution, solve_power_law
+from elbowsim.optimise.shapes import SigmoidShape
+from elbowsim.optimise.sigmoid import solve_sigmoid
 
 CRITERIA: dict[str, type[Criterion]] = {}
 
@@ -54,24 +55,6 @@ def criterion_from_config(entry: Mapping[str, Any], where: str = "criteria") -> 
 
 def _format_number(x: float) -> str:
     return str(int(x)) if float(x).is_integer() else repr(float(x))
-
-
-def _number(entry: Mapping[str, Any], key: str, where: str, default: float, minimum: float,
-            strict: bool, meaning: str) -> float:
-    value = entry.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-        raise CriterionConfigError(f"{where}.{key}: must be a finite number ({meaning}), got {value!r}")
-    if (strict and value <= minimum) or (not strict and value < minimum):
-        rel = ">" if strict else ">="
-        raise CriterionConfigError(f"{where}.{key}: must be {rel} {minimum:g} ({meaning}), got {value!r}")
-    return float(value)
-
-
-def _choice(entry: Mapping[str, Any], key: str, where: str, default: str, allowed: tuple[str, ...]) -> str:
-    value = entry.get(key, default)
-    if value not in allowed:
-        raise CriterionConfigError(f"{where}.{key}: must be one of {', '.join(allowed)}, got {value!r}")
-    return str(value)
 
 
 class Criterion(ABC):
@@ -156,10 +139,8 @@ class ActivationPower(Criterion):
 
     @classmethod
     def from_entry(cls, entry: Mapping[str, Any], where: str) -> Criterion:
-        if "p" not in entry:
-            raise CriterionConfigError(f"{where}.p: required (the exponent, > 1; e.g. p: 3)")
-        return cls(_number(entry, "p", where, 2.0, 1.0, True,
-                           "exponent; p = 1 is a linear program without a unique optimum"))
+        # The entry was checked by elbowsim.config.validate_config (the schema lists each criterion's parameters).
+        return cls(entry["p"])
 
     @property
     def label(self) -> str:
@@ -203,54 +184,6 @@ class SumSquaredActivation(ActivationPower):
         return "sum_squared_activation"
 
 
-@dataclass(frozen=True)
-class SigmoidShape:
-    """g(y) = y^k / (1 + y^k) (increasing, convex below the inflection) or its mirror 1 / (1 + y^k)
-    (decreasing, concave below the inflection), for y >= 0 and k >= 1."""
-
-    k: float
-    decreasing: bool
-
-    @property
-    def inflection(self) -> float:
-        return ((self.k - 1.0) / (self.k + 1.0)) ** (1.0 / self.k) if self.k > 1 else 0.0
-
-    @property
-    def convex_below(self) -> bool:
-        return not self.decreasing
-
-    @property
-    def integer_k(self) -> int:
-        """k when it is an integer 0..8 (powers by multiplication, several times faster), else -1."""
-        return int(self.k) if float(self.k).is_integer() and 0 <= self.k <= 8 else -1
-
-    def value(self, y: np.ndarray) -> np.ndarray:
-        z = _power(np.maximum(y, 0.0), self.k, self.integer_k)
-        return 1.0 / (1.0 + z) if self.decreasing else z / (1.0 + z)
-
-    def d1(self, y: np.ndarray) -> np.ndarray:
-        y = np.maximum(y, 0.0)
-        y_km1 = _power(y, self.k - 1.0, self.integer_k - 1 if self.integer_k >= 1 else -1)
-        g = self.k * y_km1 / (1.0 + y_km1 * y) ** 2
-        return -g if self.decreasing else g
-
-    def d2(self, y: np.ndarray) -> np.ndarray:
-        y = np.maximum(y, 1e-300)
-        y_km2 = _power(y, self.k - 2.0, self.integer_k - 2 if self.integer_k >= 2 else -1)
-        z = y_km2 * y * y
-        g = self.k * y_km2 * ((self.k - 1.0) - (self.k + 1.0) * z) / (1.0 + z) ** 3
-        return -g if self.decreasing else g
-
-
-def _power(y: np.ndarray, e: float, ie: int) -> np.ndarray:
-    if ie < 0:
-        return y**e
-    out = np.ones_like(y)
-    for _ in range(ie):
-        out = out * y
-    return out
-
-
 @register_criterion
 class HillLangmuir(Criterion):
     """Paper J2 with Hill coefficient k on the normalised force x = F / F0 (total) or A a / F0 (active).
@@ -277,14 +210,8 @@ class HillLangmuir(Criterion):
 
     @classmethod
     def from_entry(cls, entry: Mapping[str, Any], where: str) -> Criterion:
-        if "k" not in entry:
-            raise CriterionConfigError(f"{where}.k: required (the Hill coefficient, >= 1; the paper uses 1-4)")
-        k = _number(entry, "k", where, 1.0, 1.0, False,
-                    "Hill coefficient; below 1 the printed form has an infinite slope at zero force")
-        h = _number(entry, "half_saturation", where, 0.5, 0.0, True, "normalised force of half occupancy")
-        force = _choice(entry, "force", where, "total", ("total", "active"))
-        form = _choice(entry, "form", where, "corrected", ("corrected", "as_printed"))
-        return cls(k, h, force, form)
+        # Checked by elbowsim.config.validate_config; parameters the entry omits take the constructor's defaults.
+        return cls(**{key: entry[key] for key in cls.parameters if key in entry})
 
     @property
     def label(self) -> str:
@@ -318,8 +245,6 @@ class HillLangmuir(Criterion):
         return u * self.shape.d1(u * activation + v)
 
     def solve_global(self, frames: FrameArrays) -> GlobalSolution:
-        from elbowsim.optimise.sigmoid import solve_sigmoid  # compiled (numba): imported on first solve
-
         u, v = self.scaled_force(frames)
         return solve_sigmoid(frames, self.shape, u, v)
 
@@ -357,8 +282,6 @@ class MinMaxActivation(Criterion):
         raise NotImplementedError("min_max_activation is not differentiable; SLSQP uses its epigraph form")
 
     def solve_global(self, frames: FrameArrays) -> GlobalSolution:
-        from elbowsim.optimise.min_max import solve_min_max  # compiled (numba): imported on first solve
-
         return solve_min_max(frames)
 
     def cvxpy_objective(self, variable: Any, frames: FrameArrays) -> Any:

@@ -5,11 +5,8 @@ Every frame is: minimise ``sum_i f_i(a_i)`` subject to ``sum_i c_i a_i = b`` and
 * Power-law criteria ``sum a_i^p`` (p > 1, J1 is p = 2) are strictly convex: the KKT conditions give
   ``a_i = clip((lambda c_i / p)^(1/(p-1)), l_i, u_i)``; the multiplier is found exactly by locating the
   breakpoint segment and solving the closed form on it. The certificate is the Lagrangian duality gap.
-* Min-max activation (a linear program): solvers_min_max, a compiled level search on its breakpoints.
-* Sigmoid criteria (Hill-Langmuir, not convex): solvers_sigmoid, a compiled enumeration of KKT points.
-
-This module, like criteria, does not import numba: reading a configuration stays fast (Snakemake
-validates it on every run); the compiled solvers are imported on first use.
+* Min-max activation (a linear program): min_max, a level search on its breakpoints.
+* Sigmoid criteria (Hill-Langmuir, not convex): sigmoid, an enumeration of KKT points.
 """
 
 from __future__ import annotations
@@ -79,11 +76,11 @@ def polish_constraint(a: np.ndarray, frames: FrameArrays, slack: np.ndarray) -> 
 
     Returns the polished activations and whether the row is feasible (slack stays within its bounds).
     """
-    return _polish(a, frames.coef, frames.rhs, frames.lower, frames.upper, frames.moment_scale(), slack)
+    return polish_rows(a, frames.coef, frames.rhs, frames.lower, frames.upper, frames.moment_scale(), slack)
 
 
-def _polish(a: np.ndarray, coef: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-            scale: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def polish_rows(a: np.ndarray, coef: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                scale: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """polish_constraint on plain per-row arrays (scale: the rows' moment_scale)."""
     rows = np.arange(a.shape[0])
     c_s = coef[rows, slack]

@@ -1,6 +1,6 @@
 """Solve a static-optimisation Problem with a criterion and tabulate the activations.
 
-Methods: ``global`` (certified global optimum; see solvers_global, solvers_min_max, solvers_sigmoid),
+Methods: ``global`` (certified global optimum; see power_law, min_max, sigmoid; docs/optimisation.md),
 ``cvxpy`` (every frame of a convex criterion as one cvxpy problem with a named solver) and ``slsqp``
 (SciPy SLSQP per frame from a fixed start: the paper's replica, local). Status values per row:
 
@@ -127,6 +127,33 @@ def _solve_slsqp(criterion: Criterion, frames: FrameArrays, start: float, ftol: 
     return a, status.astype(str), np.full(n, np.nan), info
 
 
+def _table(problem: Problem, criterion: Criterion, method: str, frames: FrameArrays, feasible: np.ndarray,
+           activation: np.ndarray, frame_status: np.ndarray, gap: np.ndarray) -> pd.DataFrame:
+    """The activations table (one row per frame and muscle) from per-frame results."""
+    n, m = frames.shape
+    rows = np.nonzero(feasible)[0]
+    objective = np.full(n, np.nan)
+    if rows.size:
+        objective[rows] = criterion.objective(activation[rows], frames.take(rows))
+    force = problem.active_capacity_N * np.where(frames.fixed, 0.0, activation) + problem.passive_force_N
+    force[~feasible] = np.nan
+    status = np.repeat(frame_status[:, None], m, axis=1)
+    status[frames.fixed & feasible[:, None]] = "zero_capacity"
+    return pd.DataFrame({
+        "criterion": criterion.label,
+        "method": method,
+        "time_s": np.repeat(problem.time_s, m),
+        "muscle": np.tile(np.array(problem.muscles, dtype=object), n),
+        "activation": activation.ravel(),
+        "force_N": force.ravel(),
+        "normalised_force": (force / problem.max_isometric_force_N).ravel(),
+        "moment_Nm": (problem.moment_arm_m * force).ravel(),
+        "status": status.ravel().astype(str),
+        "objective": np.repeat(objective, m),
+        "certified_gap": np.repeat(gap, m),
+    }, columns=COLUMNS)
+
+
 def solve(problem: Problem, criterion: Criterion, method: str = "global", **options: Any) -> pd.DataFrame:
     """Activations of every frame and muscle under ``criterion`` with ``method`` (one row each).
 
@@ -162,26 +189,7 @@ def solve(problem: Problem, criterion: Criterion, method: str = "global", **opti
         gap[rows] = g
     elapsed = time.perf_counter() - started
 
-    objective = np.full(n, np.nan)
-    if rows.size:
-        objective[rows] = criterion.objective(activation[rows], frames.take(rows))
-    force = problem.active_capacity_N * np.where(frames.fixed, 0.0, activation) + problem.passive_force_N
-    force[~feasible] = np.nan
-    status = np.repeat(frame_status[:, None], m, axis=1)
-    status[frames.fixed & feasible[:, None]] = "zero_capacity"
-    table = pd.DataFrame({
-        "criterion": criterion.label,
-        "method": method,
-        "time_s": np.repeat(problem.time_s, m),
-        "muscle": np.tile(np.array(problem.muscles, dtype=object), n),
-        "activation": activation.ravel(),
-        "force_N": force.ravel(),
-        "normalised_force": (force / problem.max_isometric_force_N).ravel(),
-        "moment_Nm": (problem.moment_arm_m * force).ravel(),
-        "status": status.ravel().astype(str),
-        "objective": np.repeat(objective, m),
-        "certified_gap": np.repeat(gap, m),
-    }, columns=COLUMNS)
+    table = _table(problem, criterion, method, frames, feasible, activation, frame_status, gap)
     failures = info.pop("failure_messages", None)
     table.attrs = {
         "solvers": {method: {**info, **opts}},
