@@ -6,7 +6,7 @@ VENV := .venv
 BIN := $(VENV)/bin
 CORES ?= 2
 
-.PHONY: setup run test lint lock clean readme-figures
+.PHONY: setup run test test-cluster lint lock clean readme-figures
 
 setup: $(VENV)/.installed
 
@@ -28,6 +28,10 @@ lint: setup
 test: lint
 	$(BIN)/python -m pytest
 
+# Only the tests on a real single-node SLURM (docs/cluster.md; as root on Debian, they install it).
+test-cluster: setup
+	$(BIN)/python -m pytest -m cluster tests/cluster
+
 # The three figures the README shows, copied from a demo run (a test checks they are up to date).
 readme-figures: run
 	mkdir -p docs/figures
@@ -36,7 +40,7 @@ readme-figures: run
 
 # Re-resolve the lock after changing dependencies in pyproject.toml (needs uv: pip install uv).
 lock:
-	uv pip compile pyproject.toml --extra workflow --extra test --generate-hashes --python-version 3.11 -o requirements.lock
+	uv pip compile pyproject.toml --extra workflow --extra test --extra slurm --extra opensim --generate-hashes --python-version 3.11 -o requirements.lock
 
 clean:
 	rm -rf $(VENV) .snakemake results report logs

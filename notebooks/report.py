@@ -45,6 +45,7 @@ from elbowsim.report.content import (
     ground_truth_recovery,
     limitations_html,
     methods_html,
+    model_scaling_html,
     provenance_html,
     repeated_measures_html,
 )
@@ -53,6 +54,7 @@ from elbowsim.report.style import apply_style, save_figure
 from elbowsim.report.summaries import (
     certified_notes,
     cohort_metric_table,
+    cycle_counts,
     participant_metric_summary,
     qc_flags,
     split_criteria_tests,
@@ -105,9 +107,8 @@ display(HTML(f"<h1>{title}</h1>{banner}<p>{cohort.get('description', '')}</p>"))
 certification = certification_summary(activations, method="global")
 certified = certified_notes(certification)
 display(HTML(methods_html(cohort, emg, model, labels, methods, solvers, table["mvc"], n_participants, certified)))
-display(HTML(
-    f"<p>Anthropometrics used: cohort mean body mass {anthropometrics['body_mass_kg']:.2f} kg and height "
-    f"{anthropometrics['height_m']:.3f} m over {anthropometrics['n_participants']} participants.</p>"))
+display(HTML(model_scaling_html(anthropometrics, sorted(table["summary"]["participant"].astype(str).unique()),
+                                table["exclusions"])))
 display(HTML(repeated_measures_html(comparison.get("repeated_measures", "friedman"), n_participants)))
 
 # %% [markdown]
@@ -201,6 +202,11 @@ qc = table["qc"]
 flagged = qc_flags(qc)
 show_table(flagged if len(flagged) else qc.head(0), f"Quality-control flags raised ({len(flagged)} of {len(qc)} "
            "participant x trial x muscle rows); nothing was excluded silently.")
+quality = emg.get("quality", {})
+show_table(cycle_counts(qc), "Task cycles per muscle, summed over the usable participants: in the means "
+           "(cycles_used) and left out by the data-quality policy: flat or disconnected channel, clipped or stuck "
+           "samples within reach, or more than "
+           f"{100 * quality.get('max_filled_fraction', 0):g} % interpolated samples (dropped packets or empty cells).")
 show_table(table["mvc"], "MVC references: envelope value, method and the trial that gave it.")
 
 # %% [markdown]

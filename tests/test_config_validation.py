@@ -122,7 +122,7 @@ BAD = [
                                                 "and < 1"),
     ("model.anthropometrics.hand_load_kg", -2, "model.anthropometrics.hand_load_kg: got -2; allowed: a number >= 0"),
     ("model.anthropometrics.scaling", "median", "model.anthropometrics.scaling: got 'median'; allowed: one of"),
-    ("model.geometry.source", "opensim", "model.geometry.source: got 'opensim'; allowed: one of ['pigeon', 'table']"),
+    ("model.geometry.source", "osim", "model.geometry.source: got 'osim'; allowed: one of ['pigeon', 'table', 'opensim']"),
     ("model.geometry.source", "table", "model.geometry.table: got None; allowed: a non-empty string (source 'table' "
                                        "needs the path of a CSV"),
     ("model.geometry", {"source": "table"}, "model.geometry.table: missing (required when model.geometry.source is "

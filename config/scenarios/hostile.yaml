@@ -1,8 +1,9 @@
 # Scenario: the small SYNTHETIC hostile cohort (data/raw/demo-hostile), with one planted problem per
 # participant. Run it with
 #   snakemake --cores 2 --keep-going --configfile config/scenarios/hostile.yaml
-# H05 lacks its triceps MVC: its job fails naming the participant and the reason, the others finish,
-# and results/demo-hostile/emg/exclusions.csv and the report list the exclusion.
+# H05 lacks its triceps MVC: the run is refused before any job, naming H05 and the missing trial. With
+# H05's rows removed from (a copy of) the trials sheet the others run: their problems are flagged, the
+# cycles the data-quality policy leaves out are counted, and exclusions.csv and the report list H05.
 run_cohorts: [demo-hostile]
 cohorts:
   demo-hostile:

@@ -55,6 +55,28 @@ def _cross_checks(config: dict[str, Any], base_dir: Path | None) -> list[tuple[s
     for name, cohort in config["cohorts"].items():
         problems += _cohort_checks(name, cohort, active, base_dir)
     problems += _rate_checks(config["emg"], config["cohorts"])
+    problems += _cycle_checks(config)
+    return problems
+
+
+def _cycle_checks(config: dict[str, Any]) -> list[tuple[str, str]]:
+    """The model's cycle is the EMG's cycle (each EMG cycle is resampled onto the model's frames), and
+    each criterion is solved once (two entries with one label would give duplicate result rows)."""
+    from elbowsim.optimise.criteria import criterion_from_config
+
+    problems = []
+    duration, period = config["model"]["motion"]["duration_s"], config["emg"]["cycle_period_s"]
+    if abs(duration - period) > 1e-9 * period:
+        problems.append(("model.motion.duration_s", f"{duration:g} s differs from emg.cycle_period_s ({period:g} s): "
+                                                    "each EMG cycle would be stretched onto the model's cycle; "
+                                                    "give both the period of one repetition"))
+    first: dict[str, int] = {}
+    for i, entry in enumerate(config["criteria"]):
+        label = criterion_from_config(entry, f"criteria[{i}]").label
+        if label in first:
+            problems.append((f"criteria[{i}]", f"{dict(entry)} repeats criteria[{first[label]}] (both are "
+                                               f"{label!r}); remove one"))
+        first.setdefault(label, i)
     return problems
 
 
@@ -64,7 +86,18 @@ def _model_checks(model: dict[str, Any], base_dir: Path | None) -> list[tuple[st
     if undefined:
         return [("model.active_muscles", f"{undefined} have no entry under model.muscles (defined: "
                                          f"{sorted(muscles)}); add their parameters or remove them")]
+    # Heads name the unknowns in per_head mode and the rows of the frames table.
+    owners: dict[str, str] = {}
+    for name in active:
+        heads = muscles[name].get("heads")
+        for head in heads or [name]:
+            if owners.setdefault(head, name) != name:
+                key = f"model.muscles.{name}" + (f".heads.{head}" if heads else "")
+                return [(key, f"head name {head!r} is also used by {owners[head]}; give every head of the "
+                              "active muscles its own name")]
     geometry = model["geometry"]
+    if geometry["source"] == "opensim" or model["muscle_curves"] == "opensim" or model["body"] == "opensim":
+        return _opensim_checks(model, base_dir)
     if geometry["source"] != "table" or base_dir is None:
         return []
     from elbowsim.model.geometry import GeometryTable, GeometryTableError
@@ -82,6 +115,27 @@ def _model_checks(model: dict[str, Any], base_dir: Path | None) -> list[tuple[st
     if absent:
         return [("model.geometry.table", f"{path} has no rows for active muscle(s) {absent} (it has "
                                          f"{list(table.curves)}); add them or edit model.active_muscles")]
+    return []
+
+
+def _opensim_checks(model: dict[str, Any], base_dir: Path | None) -> list[tuple[str, str]]:
+    """An OpenSim source needs its model file and heads for every active muscle (docs/model.md)."""
+    if model["geometry"]["source"] != "opensim":
+        return [("model.geometry.source", "muscle_curves: opensim and body: opensim take the OpenSim model; "
+                                          "set model.geometry.source: opensim and model.opensim")]
+    o = model["opensim"]
+    if not o["file"]:
+        return [("model.opensim.file", "missing; give the .osim model for geometry.source opensim")]
+    path = Path(o["file"])
+    if base_dir is not None and not (path if path.is_absolute() else Path(base_dir) / path).is_file():
+        return [("model.opensim.file", f"{o['file']!r} does not exist (relative to {base_dir}); fix the path")]
+    unmapped = [m for m in model["active_muscles"] if m not in o["heads"]]
+    if unmapped:
+        return [("model.opensim.heads", f"no OpenSim muscles for active muscle(s) {unmapped}; map each to the "
+                                        "model's muscles, e.g. biceps: [BIClong, BICshort]")]
+    if model["anthropometrics"]["hand_load_kg"] and model["body"] == "opensim":
+        return [("model.anthropometrics.hand_load_kg", "a hand load is not added to the OpenSim body's "
+                                                       "moment; set it to 0 or use body: anthropometrics")]
     return []
 
 

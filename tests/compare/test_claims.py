@@ -104,13 +104,29 @@ def test_claims_by_solver_flags_a_changed_conclusion():
 
 
 
-def test_paper_claims_name_the_missing_criterion():
+def test_a_claim_whose_criteria_are_not_configured_is_not_testable():
     curves = {c: v for c, v in claims_curves().items() if c != HILL[3]}
     acts = activation_table(curves)
     _, cohort = emg_tables(EMG_MEANS, n_participants=2)
     metrics = comparison_metrics(acts, None, cohort, **SETTINGS)
-    with pytest.raises(ValueError, match="hill_langmuir_k4.*criteria list in config"):
-        paper_claims(acts, cohort, metrics)
+    out = paper_claims(acts, cohort, metrics).set_index("claim")
+    assert list(out.index) == ["C1", "C2", "C3", "C4"]  # every claim compares k = 4 with the others
+    assert out["holds"].isna().all()
+    for value in out["value"]:
+        assert value.startswith("not testable: criteria ['hill_langmuir_k4'] are not configured")
+        assert "criteria list in config/config.yaml" in value
+
+
+def test_a_claim_whose_muscle_has_no_emg_is_not_testable_and_the_others_are_unchanged():
+    acts = activation_table(claims_curves())
+    _, cohort = emg_tables(EMG_MEANS, n_participants=2)
+    metrics = comparison_metrics(acts, None, cohort, **SETTINGS)
+    full = paper_claims(acts, cohort, metrics).set_index("claim")
+    no_triceps = cohort.assign(mean=cohort["mean"].where(cohort["muscle"] != "triceps"))
+    out = paper_claims(acts, no_triceps, metrics).set_index("claim")
+    assert pd.isna(out.loc["C4", "holds"]) and "['triceps']" in out.loc["C4", "value"]
+    assert out.loc[["C1", "C2", "C3"], "value"].tolist() == full.loc[["C1", "C2", "C3"], "value"].tolist()
+    assert out.loc[["C1", "C2", "C3"], "holds"].tolist() == full.loc[["C1", "C2", "C3"], "holds"].tolist()
 
 
 

@@ -21,7 +21,8 @@ def _write(tmp_path, name, text):
 def test_participants_sheet_parsed_and_checked(tmp_path):
     people = read_participants(_write(tmp_path, "p.csv", PEOPLE))
     assert people["mass_kg"].tolist() == [60.0, 80.0] and people["age_years"].tolist() == [30.0, 25.0]
-    with pytest.raises(SheetError, match="appear more than once"):
+    with pytest.raises(SheetError, match=r"line 4, columns \['participant'\]: participant 'P01' repeats line 2; "
+                                         "allowed: each participant id once"):
         read_participants(_write(tmp_path, "d.csv", PEOPLE + "P01,30,f,1.70,60,right\n"))
     with pytest.raises(SheetError, match="is it in cm"):
         read_participants(_write(tmp_path, "cm.csv", PEOPLE.replace("1.70", "170")))
@@ -82,7 +83,7 @@ def test_trials_sheet_names_line_and_file(tmp_path):
     with pytest.raises(SheetError, match=r"line 3, column 'kind': got 'rest'; allowed: one of \['mvc', 'task'\]"):
         read_trials(_write(tmp_path, "t5.csv", header + "P01,task,task,,A,a.csv\nP01,r,rest,,A,a.csv\n"),
                     tmp_path / "raw")
-    with pytest.raises(SheetError, match=r"participants \['P09'\] are not in the participants sheet"):
+    with pytest.raises(SheetError, match=r"line 2, column 'participant': 'P09' is not in the participants sheet"):
         read_trials(_write(tmp_path, "t4.csv", header + "P09,task,task,,A,a.csv\n"), tmp_path / "raw", people)
 
 

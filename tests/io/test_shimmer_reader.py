@@ -442,25 +442,34 @@ def test_gaps_reported_with_missing_sample_count(tmp_path: Path) -> None:
     assert rec.duration_s == pytest.approx((n + 4 - 1) * PERIOD_MS / 1000)
 
 
-def test_single_missing_value_interpolated_and_run_refused(tmp_path: Path) -> None:
+def test_missing_values_interpolated_and_masked_like_dropped_packets(tmp_path: Path) -> None:
     n = 300
-    _, stamps = unix_stamps(n)
+    stamp_ms, stamps = unix_stamps(n)
     values = signal(n, 1)
     cells = [repr(float(v)) for v in values]
     cells[50] = ""
     cells[120] = "NaN"
     path = write_consensys(tmp_path / "n.csv", {"EMG_CH1_24BIT_CAL": ("mV", cells)}, stamps=stamps)
-    with pytest.warns(ShimmerWarning, match=r"2 isolated missing value\(s\) \(line\(s\) 54, 124\)"):
+    with pytest.warns(ShimmerWarning, match=r"2 missing value\(s\) in 2 run\(s\), longest 1 \(line\(s\) 54, 124\)"):
         rec = read_export(path)
     got = rec.channels["EMG_CH1_24BIT"].values
     assert got[50] == pytest.approx((values[49] + values[51]) / 2, rel=1e-12)
     assert got[120] == pytest.approx((values[119] + values[121]) / 2, rel=1e-12)
     np.testing.assert_array_equal(np.delete(got, [50, 120]), np.delete(values, [50, 120]))
+    assert np.flatnonzero(rec.channels["EMG_CH1_24BIT"].filled).tolist() == [50, 120]
 
-    cells[51] = ""
+    # A run of empty cells is filled the same way (straight line in time) and masked: the data-quality
+    # policy, not the reader, decides which cycles it spoils, exactly as for dropped packets.
+    cells[51] = cells[52] = ""
     path = write_consensys(tmp_path / "n2.csv", {"EMG_CH1_24BIT_CAL": ("mV", cells)}, stamps=stamps)
-    with pytest.raises(ShimmerFormatError, match=r"n2\.csv: line 54: 2 consecutive missing .* lines 54-55"):
-        read_export(path)
+    with pytest.warns(ShimmerWarning, match=r"4 missing value\(s\) in 2 run\(s\), longest 3"):
+        rec = read_export(path)
+    expected = np.interp(stamp_ms[50:53], stamp_ms[[49, 53]], values[[49, 53]])
+    np.testing.assert_allclose(rec.channels["EMG_CH1_24BIT"].values[50:53], expected, rtol=1e-12)
+    assert np.flatnonzero(rec.channels["EMG_CH1_24BIT"].filled).tolist() == [50, 51, 52, 120]
+    empty = write_consensys(tmp_path / "n3.csv", {"EMG_CH1_24BIT_CAL": ("mV", [""] * n)}, stamps=stamps)
+    with pytest.raises(ShimmerFormatError, match=r"n3\.csv: line 4: column '.*EMG_CH1_24BIT_CAL' holds no values"):
+        read_export(empty)
 
 
 def test_non_numeric_cell_refused_with_line(tmp_path: Path) -> None:

@@ -10,8 +10,8 @@ from elbowsim.model.muscle import (
     fibre_length_norm,
     fibre_shortening_velocity_norm,
     force_velocity,
-    passive_force_length,
 )
+from elbowsim.model.passive import passive_force_length
 
 C, V0 = 4.0, 10.0
 

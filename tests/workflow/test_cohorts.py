@@ -50,26 +50,35 @@ def test_a_second_cohort_is_a_folder_two_sheets_and_one_config_block(tmp_path):
     assert not (work / "results/demo").exists()  # run_cohorts limited the run to the new cohort
 
 
-def test_hostile_cohort_names_each_problem_and_processes_everyone_else(tmp_path):
+def test_hostile_cohort_is_refused_before_any_job_then_flags_everyone_else(tmp_path):
     work = copy_repo(tmp_path / "repo")
-    proc = snakemake(work, "--cores", "2", "--keep-going", "--configfile", "config/scenarios/hostile.yaml",
-                     check=False)
-    out = proc.stdout + proc.stderr
-    assert proc.returncode != 0  # one participant is unusable: the run says so
-    assert "participant H05 of cohort demo-hostile is unusable" in out
-    assert "triceps" in out
+    scenario = ("--configfile", "config/scenarios/hostile.yaml")
+    # H05 has no triceps MVC: found from the trials sheet before any job, naming the fix.
+    proc = snakemake(work, "-n", *scenario, check=False)
+    out = " ".join((proc.stdout + proc.stderr).split())
+    assert proc.returncode != 0 and "the run was refused before any job" in out
+    assert "participant H05: no MVC trial of triceps for unit 'B'" in out and "MissingInputException" not in out
+    # Leaving H05 out (its rows removed from the copy's trials sheet): everyone else runs, the problems are
+    # flagged, the policy's exclusions are counted, and the report says whom the model is scaled to.
+    sheet = work / "data/raw/demo-hostile/trials.csv"
+    trials = pd.read_csv(sheet, dtype=str, keep_default_na=False)
+    trials[trials["participant"] != "H05"].to_csv(sheet, index=False)
+    snakemake(work, "--cores", "2", *scenario)
     r = work / "results/demo-hostile"
     exclusions = pd.read_csv(r / "emg/exclusions.csv")
-    assert exclusions["participant"].tolist() == ["H05"]
+    assert exclusions.to_dict("records") == [{"participant": "H05", "reason": "no trials listed in the trials sheet"}]
     summary = pd.read_csv(r / "emg/summary.csv")
     assert sorted(summary["participant"].unique()) == ["H01", "H02", "H03", "H04"]
     qc = pd.read_csv(r / "emg/qc.csv")
-    excluded = qc[qc["excluded"]]
-    assert excluded["participant"].tolist() == ["H05"] and "triceps" in excluded["problems"].iloc[0]
     problems = " ".join(qc["problems"].fillna("").astype(str)).lower()
     for word in ("truncated", "disconnected", "clipping"):
         assert word in problems
+    task = qc[qc["kind"] == "task"].set_index(["participant", "muscle"])
+    # H03's brachioradialis comes off at 8 s and sits at full scale: a flat channel, out of the mean.
+    assert task.loc[("H03", "brachioradialis"), "cycles_excluded_flat"] == 10
+    assert task.loc[("H02", "biceps"), "cycles_used"] == 6  # the truncated file holds 6 complete cycles
+    counts = summary.groupby(["participant", "muscle"])["n_cycles"].max()
+    assert counts[("H03", "brachioradialis")] == 0 and counts[("H01", "biceps")] == 10
     html = (work / "report/demo-hostile/index.html").read_text()
-    assert "H05" in html  # the report lists the exclusion and its reason
-    planted = pd.read_csv(work / "data/raw/demo-hostile/planted_problems.csv")
-    assert set(planted["participant"]) <= set(qc["participant"]) | {"H05"}
+    assert "H05" in html and "The model is scaled to all 5 participants of the participants sheet" in html
+    assert "cycles_excluded_flat" in html

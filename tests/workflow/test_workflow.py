@@ -223,18 +223,20 @@ def test_bad_config_value_stops_before_any_job(demo_run):
     assert "config key methods" in proc.stdout + proc.stderr
 
 
-def test_two_cold_runs_give_identical_tables_and_figures(demo_run, tmp_path):
+def test_two_cold_runs_give_identical_tables_figures_and_report(demo_run, tmp_path):
     work, _ = demo_run
     first = tmp_path / "first"
     shutil.copytree(work / "results", first / "results")
     shutil.copytree(work / "report", first / "report")
     snakemake(work, "--cores", "2", "--forceall")
     different = []
-    for path in sorted((first / "results").rglob("*")):
-        if path.suffix in {".csv", ".png", ".svg", ".json"} and "benchmarks" not in path.parts:
-            other = work / path.relative_to(first)
-            if not filecmp.cmp(path, other, shallow=False):
-                different.append(str(path.relative_to(first)))
+    compared = [p for p in sorted(first.rglob("*"))
+                if p.suffix in {".csv", ".png", ".svg", ".json", ".ipynb", ".html"} and "benchmarks" not in p.parts]
+    assert {"results/demo/report/report.ipynb", "report/demo/index.html"} <= {
+        str(p.relative_to(first)) for p in compared}
+    for path in compared:
+        if not filecmp.cmp(path, work / path.relative_to(first), shallow=False):
+            different.append(str(path.relative_to(first)))
     assert not different
 
 

@@ -2,6 +2,7 @@
 from pathlib import Path
 
 from elbowsim.io.sheets import SheetError, read_participants, read_trials
+from elbowsim.preflight import PreflightError, preflight
 
 
 wildcard_constraints:
@@ -32,6 +33,14 @@ def _load_sheets():
 
 SHEETS = _load_sheets()
 
+# Pre-flight: what would fail a job (units, MVC and task trials, events, channels in the exports'
+# headers) is refused here, before the DAG is built. Jobs that re-read the Snakefile skip it.
+if workflow.is_main_process:
+    try:
+        preflight(config, SHEETS, cohort_names())
+    except PreflightError as error:
+        raise WorkflowError(str(error)) from None
+
 
 def participants(cohort):
     people, trials = SHEETS[cohort]
@@ -61,6 +70,13 @@ def per_participant(pattern):
 def geometry_table_input(wildcards):
     geometry = config["model"]["geometry"]
     return [geometry["table"]] if geometry["source"] == "table" else []
+
+
+def opensim_evaluation_input(wildcards):
+    """The OpenSim model's evaluation, when it is the geometry source."""
+    if config["model"]["geometry"]["source"] == "opensim":
+        return [f"results/{wildcards.cohort}/model/opensim.csv"]
+    return []
 
 
 def per_participant_model():

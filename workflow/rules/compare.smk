@@ -26,6 +26,10 @@ rule compare:
         "logs/{cohort}/comparison/compare.log",
     benchmark:
         "results/{cohort}/benchmarks/compare.tsv"
+    resources:
+        mem_mb=1000,
+        runtime=10,
+        cpus_per_task=1,
     params:
         comparison=config.get("comparison", {}),
         delay_s=lambda wc: cohort_config(wc.cohort)["emg_delay_s"],

@@ -2,7 +2,9 @@
 # then the cohort aggregates.
 
 
-# Quick checks and concatenation: on a cluster they run on the submitting host, not as jobs.
+# Quick checks and concatenation: on a cluster they run on the submitting host, not as jobs (so that a
+# failed check, as locally, stops nothing else). The per-participant jobs share the group "participant":
+# on a cluster, bundles of participants go to the scheduler as one job.
 localrules:
     emg_participant_usable,
     emg_cohort,
@@ -23,6 +25,12 @@ rule emg_participant:
         "logs/{cohort}/emg/{participant}.log",
     benchmark:
         "results/{cohort}/benchmarks/emg_participant/{participant}.tsv"
+    group:
+        "participant"
+    resources:
+        mem_mb=1000,
+        runtime=10,
+        cpus_per_task=1,
     params:
         settings=emg_params,
         raw_dir=lambda wc: cohort_config(wc.cohort)["raw_dir"],

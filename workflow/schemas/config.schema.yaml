@@ -18,7 +18,9 @@ $defs:
   muscle:
     type: object
     additionalProperties: false
-    required: [max_isometric_force_N, optimal_fibre_length_m, tendon_slack_length_m, pennation_deg]
+    # A muscle gives its fibre parameters itself or under heads.
+    if: {not: {required: [heads]}}
+    then: {required: [max_isometric_force_N, optimal_fibre_length_m, tendon_slack_length_m, pennation_deg]}
     properties:
       max_isometric_force_N: {type: number, exclusiveMinimum: 0, description: "maximal isometric force F0 (N)"}
       optimal_fibre_length_m: {type: number, exclusiveMinimum: 0, description: "optimal fibre length L0 (m)"}
@@ -31,6 +33,22 @@ $defs:
         minItems: 6
         maxItems: 6
         description: "Pigeon et al. 1996 polynomial c0..c5 of the moment arm (mm; theta in degrees); pigeon geometry"
+      heads:
+        type: object
+        minProperties: 1
+        propertyNames: {pattern: "^[A-Za-z0-9_]+$"}
+        additionalProperties: {$ref: "#/$defs/head"}
+        description: "the muscle's heads, each with its own fibre parameters; they share the muscle's moment arm"
+  head:
+    type: object
+    additionalProperties: false
+    required: [max_isometric_force_N, optimal_fibre_length_m, tendon_slack_length_m, pennation_deg]
+    properties:
+      max_isometric_force_N: {$ref: "#/$defs/muscle/properties/max_isometric_force_N"}
+      optimal_fibre_length_m: {$ref: "#/$defs/muscle/properties/optimal_fibre_length_m"}
+      tendon_slack_length_m: {$ref: "#/$defs/muscle/properties/tendon_slack_length_m"}
+      pennation_deg: {$ref: "#/$defs/muscle/properties/pennation_deg"}
+      mt_length_at_0_m: {type: number, exclusiveMinimum: 0, description: "this head's musculotendon length at 0 deg (m); pigeon geometry (default: the muscle's)"}
 
 properties:
   run_cohorts:
@@ -112,7 +130,16 @@ properties:
       rms_window_s: {type: number, exclusiveMinimum: 0, maximum: 2, default: 0.1, description: "moving-RMS window (s), at least 3 samples at each cohort's rate"}
       rms_edge: {type: string, enum: [shortened, nan, reflect], default: shortened}
       n_cycles: {type: integer, minimum: 1, default: 10}
-      cycle_period_s: {type: number, exclusiveMinimum: 0, default: 2.0}
+      cycle_period_s: {type: number, exclusiveMinimum: 0, default: 2.0, description: "period of one task repetition (s); model.motion.duration_s must equal it"}
+      quality:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "the data-quality policy (docs/data-quality.md): which cycles are left out of a muscle's mean"
+        properties:
+          max_filled_fraction: {type: number, minimum: 0, maximum: 1, default: 0.02, description: "a cycle whose share of interpolated samples (dropped packets or empty cells) is above this is left out"}
+          clip_run_samples: {type: integer, minimum: 2, default: 3, description: "when this many samples share the channel's own exact maximum (or minimum) they count as clipped, as do samples at full scale; a cycle within reach of a clipped sample is left out"}
+          exclude_flat: {type: boolean, default: true, description: "leave every cycle of a flat or disconnected channel out of the mean"}
   model:
     type: object
     additionalProperties: false
@@ -130,6 +157,20 @@ properties:
           omega_rad_s: {type: number, exclusiveMinimum: 0, default: 3.141592653589793}
       gravity_m_s2: {type: number, exclusiveMinimum: 0, default: 9.81}
       dynamics: {type: string, enum: [quasi_static, inverse_dynamics], default: quasi_static}
+      activation: {type: string, enum: [shared, per_head], default: shared, description: "shared: a muscle's heads share one activation; per_head: each head is an unknown of its own"}
+      passive_curve: {type: string, enum: [vilimek, thelen, millard, none], default: vilimek, description: "passive fibre force-length curve"}
+      muscle_curves: {type: string, enum: [project, opensim], default: project, description: "project: the Hill curves of docs/model.md; opensim: the fibre forces the OpenSim model computes (needs geometry.source opensim)"}
+      body: {type: string, enum: [anthropometrics, opensim], default: anthropometrics, description: "segment of the joint moment: the scaled forearm, or the OpenSim model's own segments (needs geometry.source opensim)"}
+      opensim:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          file: {type: [string, "null"], default: null, description: "the .osim model (geometry.source opensim)"}
+          coordinate: {type: string, minLength: 1, default: elbow_flexion, description: "the model's coordinate the motion drives"}
+          posture_deg: {type: object, default: {}, additionalProperties: {type: number}, description: "the fixed value (deg) of every other coordinate; 0 when not given"}
+          heads: {type: object, default: {}, additionalProperties: {type: array, items: {type: string}, minItems: 1, uniqueItems: true}, description: "project muscle -> the OpenSim muscles that are its heads"}
+          remove_force_types: {type: array, items: {type: string}, default: [CoordinateLimitForce], description: "OpenSim force classes removed from the model"}
       anthropometrics:
         type: object
         additionalProperties: false
@@ -149,7 +190,7 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          source: {type: string, enum: [pigeon, table], default: pigeon}
+          source: {type: string, enum: [pigeon, table, opensim], default: pigeon}
           table: {type: [string, "null"], default: null, description: "CSV with angle_deg, muscle, moment_arm_m, mt_length_m"}
           table_tolerance_m: {type: number, exclusiveMinimum: 0, default: 0.002, description: allowed mismatch between the table's lengths and the integral of its moment arms}
         allOf:
@@ -189,8 +230,11 @@ properties:
           properties:
             muscles:
               additionalProperties:
-                required: [mt_length_at_0_m, pigeon_coefficients]
+                required: [pigeon_coefficients]
                 description: "required when model.geometry.source is 'pigeon' (the default)"
+                # A muscle with heads may give L_mt(0) per head instead.
+                if: {not: {required: [heads]}}
+                then: {required: [mt_length_at_0_m], description: "required when model.geometry.source is 'pigeon' (the default)"}
                 properties:
                   mt_length_at_0_m: {$ref: "#/$defs/muscle/properties/mt_length_at_0_m"}
                   pigeon_coefficients: {$ref: "#/$defs/muscle/properties/pigeon_coefficients"}

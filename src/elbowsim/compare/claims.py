@@ -82,18 +82,39 @@ def flexor_coactivation(activations: pd.DataFrame, *, method: str, criterion: st
     return float(np.nanmean(both)) if np.isfinite(both).any() else float("nan")
 
 
-def _require_criteria(activations: pd.DataFrame, method: str, names: Iterable[str], claim: str) -> None:
+def _missing_criteria(activations: pd.DataFrame, method: str, names: Iterable[str]) -> list[str]:
     have = set(activations.loc[activations["method"] == method, "criterion"])
-    missing = [n for n in names if n not in have]
-    if missing:
-        raise ValueError(f"claim {claim} needs criteria {missing} (method {method!r}) in the activations table; "
-                         "add them to the criteria list in config/config.yaml")
+    return [n for n in names if n not in have]
 
 
 def _require_muscles(table: pd.DataFrame, names: Iterable[str], claim: str) -> None:
     missing = [n for n in names if n not in set(table.columns)]
     if missing:
         raise ValueError(f"claim {claim} needs muscles {missing}; add them to model.active_muscles")
+
+
+# What each claim needs: criteria in the activations table and muscles in the predictions and the EMG.
+CLAIM_CRITERIA = {"C1": (J1, *(hill_criterion(k) for k in KS)), "C2": tuple(hill_criterion(k) for k in KS),
+                  "C3": tuple(hill_criterion(k) for k in KS), "C4": (hill_criterion(4),)}
+CLAIM_MUSCLES = {"C1": (), "C2": ("biceps", "brachioradialis"), "C3": ("biceps", "brachioradialis"),
+                 "C4": ("biceps", "brachioradialis", "triceps")}
+
+
+def _why_not_testable(claim: str, activations: pd.DataFrame, cohort_summary: pd.DataFrame, method: str,
+                      muscles: Iterable[str]) -> str:
+    """Why a claim cannot be tested here ("" when it can): a criterion that is not configured, or a
+    muscle that is not modelled or has no EMG."""
+    criteria = _missing_criteria(activations, method, CLAIM_CRITERIA[claim])
+    if criteria:
+        return (f"not testable: criteria {criteria} are not configured (method {method!r}); add them to the "
+                "criteria list in config/config.yaml")
+    predicted = set(activations["muscle"])
+    with_emg = set(cohort_summary.loc[cohort_summary["mean"].notna(), "muscle"])
+    absent = [m for m in (*CLAIM_MUSCLES[claim], *muscles) if m not in predicted or m not in with_emg]
+    if absent:
+        return (f"not testable: muscles {sorted(set(absent))} are not modelled or have no usable EMG "
+                "(model.active_muscles, the cohort's channel_map, the QC table)")
+    return ""
 
 
 C1_QUANTITIES = ("normalised_force", "activation")
@@ -260,7 +281,8 @@ def paper_claims(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metric
     """The paper's claims C1-C4, each measured on the data.
 
     Columns: ``claim``, ``statement``, ``quantity`` (what was measured), ``value`` (the numbers, as text),
-    ``holds`` (bool), ``method``. ``metrics`` are the cohort rows of
+    ``holds`` (boolean; NA when the claim is not testable: ``value`` says why, e.g. a criterion that is not
+    configured or a muscle without usable EMG), ``method``. ``metrics`` are the cohort rows of
     :func:`~elbowsim.compare.metrics.comparison_metrics` for this ``method`` (computed with the same
     ``min_capacity_fraction``); every quantity uses determined rows
     only: solved frames, neither ``zero_capacity`` nor active capacity < ``min_capacity_fraction`` * F0
@@ -274,18 +296,26 @@ def paper_claims(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metric
     silent_threshold = check_positive(silent_threshold, "silent_threshold")
     min_capacity_fraction = check_capacity_fraction(min_capacity_fraction)
     det = {"min_capacity_fraction": min_capacity_fraction, "frames": frames}
-    hill = [hill_criterion(k) for k in KS]
-    _require_criteria(activations, method, [J1, *hill], "C1-C4")
-    pred = {c: predicted_activation_table(activations, method=method, criterion=c, **det) for c in [J1, *hill]}
-    for c in pred:
-        _require_muscles(pred[c], ("biceps", "brachioradialis", "triceps"), "C2-C4")
-    c1 = j1_j2_differences(activations, method=method, **det)
-    sharing = {k: flexor_coactivation(activations, method=method, criterion=hill_criterion(k),
-                                      muscles=sharing_muscles, **det) for k in KS}
-    rows = [_claim_c1(c1, c1_quantity, little_threshold, min_capacity_fraction),
-            *_claims_c2_c3(pred, sharing, sharing_muscles, silent_threshold),
-            _claim_c4(pred, cohort_summary, metrics, method, lo, hi)]
-    table = pd.DataFrame(rows)
+    why = {c: _why_not_testable(c, activations, cohort_summary, method, sharing_muscles if c == "C2" else ())
+           for c in CLAIM_STATEMENTS}
+    pred = {c: predicted_activation_table(activations, method=method, criterion=c, **det)
+            for c in dict.fromkeys([J1, *(hill_criterion(k) for k in KS)])
+            if not _missing_criteria(activations, method, [c])}
+    rows = {c: {"claim": c, "quantity": "", "value": why[c], "holds": pd.NA} for c in CLAIM_STATEMENTS if why[c]}
+    if "C1" not in rows:
+        rows["C1"] = _claim_c1(j1_j2_differences(activations, method=method, **det), c1_quantity, little_threshold,
+                               min_capacity_fraction)
+    if "C2" not in rows or "C3" not in rows:
+        sharing = {k: float("nan") if "C2" in rows else
+                   flexor_coactivation(activations, method=method, criterion=hill_criterion(k),
+                                       muscles=sharing_muscles, **det) for k in KS}
+        c2, c3 = _claims_c2_c3(pred, sharing, sharing_muscles, silent_threshold)
+        rows.setdefault("C2", c2)
+        rows.setdefault("C3", c3)
+    if "C4" not in rows:
+        rows["C4"] = _claim_c4(pred, cohort_summary, metrics, method, lo, hi)
+    table = pd.DataFrame([rows[c] for c in CLAIM_STATEMENTS])
+    table["holds"] = table["holds"].astype("boolean")  # NA: not testable
     table.insert(1, "statement", table["claim"].map(CLAIM_STATEMENTS))
     table["method"] = method
     return table[["claim", "statement", "quantity", "value", "holds", "method"]]

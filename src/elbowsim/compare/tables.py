@@ -116,7 +116,8 @@ def active_capacity_fraction(activations: pd.DataFrame, *, method: str = "global
     """
     if frames is not None:
         require_columns(frames, ("time_s", "muscle", "active_capacity_N", "max_isometric_force_N"), "model frames")
-        per = frames.groupby(["time_s", "muscle"], sort=True)[["active_capacity_N", "max_isometric_force_N"]].first()
+        # A muscle with heads has a row per head: its capacity and F0 are the heads' sums.
+        per = frames.groupby(["time_s", "muscle"], sort=True)[["active_capacity_N", "max_isometric_force_N"]].sum()
         return (per["active_capacity_N"] / per["max_isometric_force_N"]).unstack("muscle").astype(float)
     sel = activations[activations["method"] == method]
     zero = (sel["status"].astype(str) == ZERO_CAPACITY_STATUS).groupby([sel["time_s"], sel["muscle"]]).any()

@@ -5,14 +5,15 @@ chain, takes each muscle's MVC reference from its own MVC trial, normalises the 
 cycles on the model's time grid, averages them, and checks quality. Data problems that make the
 participant unusable raise ``EmgDataError`` or another ``DataError`` naming the participant, trial and file;
 problems that do not (a disconnected channel, dropped packets, a truncated last line) are flagged in
-the QC table and raised as warnings.
+the QC table and raised as warnings, and the data-quality policy (``elbowsim.emg.policy``) leaves the
+cycles they spoil out of the summary, counting them in the QC row.
 """
 
 from __future__ import annotations
 
 import warnings
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +21,7 @@ import pandas as pd
 
 from elbowsim.emg import chain as emg
 from elbowsim.emg import cycles as cyc
+from elbowsim.emg import policy
 from elbowsim.emg.quality import (
     DEFAULT_THRESHOLDS,
     QcThresholds,
@@ -43,7 +45,7 @@ TABLE_COLUMNS: dict[str, tuple[str, ...]] = {
     "summary": ("participant", "time_s", "muscle", "mean", "sd", "n_cycles"),
     "mvc": ("participant", "muscle", "mvc_envelope_mV", "method", "trial_file"),
     "qc": ("participant", "trial", "kind", "muscle", "unit", "file", "n_samples", "duration_s",
-           "residual_offset_s", *QC_METRICS, "problems"),
+           "residual_offset_s", *QC_METRICS, *policy.COUNT_COLUMNS, "problems"),
 }
 COHORT_SUMMARY_COLUMNS = ("time_s", "muscle", "mean", "sd", "n_participants")
 TRIAL_COLUMNS = ("participant", "trial", "kind", "muscle", "unit", "file")
@@ -125,21 +127,19 @@ def _qc_row(participant: str, trial_rows: pd.DataFrame, muscle: str, loaded: Tri
     alignment = loaded.units[unit]
     qc = check_channel(raw, filtered, envelope, loaded.fs, rail_mV=exg_rail_mV(settings.gain),
                        mains_hz=settings.notch_mains_hz, band_hz=(settings.bandpass_low_hz, settings.bandpass_high_hz),
-                       mvc_reference_mV=reference, filled_samples=alignment.filled_samples,
+                       mvc_reference_mV=reference, filled_samples=loaded.filled_samples(muscle),
                        notes=alignment.warnings, thresholds=thresholds)
     row = trial_rows[trial_rows["unit"] == unit].iloc[0]
+    # Cycle counts belong to the task trial; _cycle_tables fills them in (an MVC trial has no cycles).
+    counts = dict.fromkeys(policy.COUNT_COLUMNS, 0)
     return {"participant": participant, "trial": str(row["trial"]), "kind": str(row["kind"]), "muscle": muscle,
             "unit": unit, "file": str(row["file"]), "n_samples": loaded.n_samples,
-            "duration_s": float(loaded.time_s[-1]), "residual_offset_s": loaded.residual_offset_s, **qc.as_row()}
+            "duration_s": float(loaded.time_s[-1]), "residual_offset_s": loaded.residual_offset_s, **qc.as_row(),
+            **counts}
 
 
 def _add_problem(row: dict[str, object], note: str) -> None:
     row["problems"] = "; ".join(p for p in (str(row["problems"]), note) if p)
-
-
-def _touches(mask: np.ndarray, start_s: float, end_s: float, fs: float) -> bool:
-    lo, hi = max(0, int(np.floor(start_s * fs))), min(len(mask), int(np.ceil(end_s * fs)) + 1)
-    return bool(mask[lo:hi].any())
 
 
 def _boundaries(participant: str, trial: str, loaded: Trial, envelopes_mV: dict[str, np.ndarray],
@@ -166,16 +166,19 @@ def _boundaries(participant: str, trial: str, loaded: Trial, envelopes_mV: dict[
 def process_participant(participant: str, trials: pd.DataFrame, raw_dir: Path, settings: EmgSettings,
                         model_time_s: np.ndarray, *, events: pd.DataFrame | None = None, delay_s: float = 0.0,
                         read: Reader | None = None,
-                        thresholds: QcThresholds = DEFAULT_THRESHOLDS) -> dict[str, pd.DataFrame]:
+                        thresholds: QcThresholds | None = None) -> dict[str, pd.DataFrame]:
     """The tidy tables of one participant: envelopes, cycles, summary, mvc, qc (columns in TABLE_COLUMNS).
 
     ``trials`` holds that participant's rows of trials.csv (one row per unit file); ``model_time_s`` the
     model's frame times (0..2 s). ``delay_s`` shifts the EMG later in the cycles and summary (the
     comparison stage applies the cohort's emg_delay_s itself, so the default is 0). ``events`` is the
     events table for segmentation 'events' (default: read ``settings.events_file``). ``read`` defaults
-    to ``elbowsim.io.shimmer.read_export``.
+    to ``elbowsim.io.shimmer.read_export``. ``thresholds`` default to ``QcThresholds`` with the run length
+    of ``settings.quality`` (the data-quality policy decides which cycles enter the summary).
     """
     participant = str(participant)
+    if thresholds is None:
+        thresholds = replace(DEFAULT_THRESHOLDS, stuck_run=settings.quality.clip_run_samples)
     rows = _check_sheet(participant, trials)
     model_time_s = np.asarray(model_time_s, dtype=float)
     out = _Rows()
@@ -200,7 +203,8 @@ def process_participant(participant: str, trials: pd.DataFrame, raw_dir: Path, s
         warnings.warn(f"participant {participant}, trial {task.name}: {note}", stacklevel=2)
         for row in task.qc.values():
             _add_problem(row, note)
-    cycle_tables, summary_tables = _cycle_tables(participant, task, boundaries, model_time_s, delay_s)
+    cycle_tables, summary_tables = _cycle_tables(participant, task, boundaries, model_time_s, delay_s,
+                                                 settings.quality)
     tables = {
         "envelopes": pd.concat(out.envelopes, ignore_index=True),
         "cycles": pd.concat(cycle_tables, ignore_index=True),
@@ -317,19 +321,27 @@ def _task_trial(participant: str, rows: pd.DataFrame, raw_dir: Path, settings: E
 
 
 def _cycle_tables(participant: str, task: _TaskTrial, boundaries: np.ndarray, model_time_s: np.ndarray,
-                  delay_s: float) -> tuple[list[pd.DataFrame], list[pd.DataFrame]]:
-    """Per muscle: the task cut into cycles on the model's frames, and their mean and SD."""
+                  delay_s: float, quality: policy.QualityPolicy) -> tuple[list[pd.DataFrame], list[pd.DataFrame]]:
+    """Per muscle: the task cut into cycles on the model's frames, and the mean and SD of the cycles the
+    data-quality policy keeps (the others are NaN in the cycles table and counted in the QC row)."""
     cycle_tables, summary_tables = [], []
     fs, time_s = task.loaded.fs, task.loaded.time_s
     for muscle, values in task.normalised.items():
         per_cycle = cyc.resample_cycles(time_s, values, boundaries, model_time_s, delay_s=delay_s)
         n_cycles, n_frames = per_cycle.shape
-        spoiled = [k for k in range(n_cycles) if _touches(task.unusable[muscle], boundaries[k] - delay_s,
-                                                          boundaries[k + 1] - delay_s, fs)]
-        if spoiled:
-            per_cycle[spoiled] = np.nan
-            note = f"cycles {[k + 1 for k in spoiled]} left out of the summary: the channel is at the rails or stuck in them"
-            _add_problem(task.qc[muscle], note)
+        qc = task.qc[muscle]
+        reasons = policy.cycle_exclusions(boundaries, fs, filled=task.loaded.filled[muscle],
+                                          spoiled=task.unusable[muscle], flat=bool(qc["flat_or_disconnected"]),
+                                          policy=quality, delay_s=delay_s)
+        qc.update(policy.exclusion_counts(reasons))
+        left_out = [k for k, r in enumerate(reasons) if r]
+        if left_out:
+            per_cycle[left_out] = np.nan
+            why = {"flat": "the channel is flat or disconnected", "clipped": "clipped or stuck samples",
+                   "filled": f"over {100 * quality.max_filled_fraction:g} % interpolated samples"}
+            note = "; ".join(f"cycles {[k + 1 for k, r in enumerate(reasons) if r == reason]} left out of the "
+                             f"summary: {why[reason]}" for reason in policy.REASONS if reason in reasons)
+            _add_problem(qc, note)
             warnings.warn(f"participant {participant}, trial {task.name}, {muscle}: {note}", stacklevel=3)
         cycle_tables.append(pd.DataFrame({
             "participant": participant, "cycle": np.repeat(np.arange(1, n_cycles + 1), n_frames),

@@ -1,6 +1,6 @@
 """Quality control of one EMG channel in one trial: flags with numbers, nothing excluded silently.
 
-Checks: clipping at the ADC rails, flat or disconnected channels, mains interference (power ratio),
+Checks: clipping (at the ADC rails or flat-topped below them), flat or disconnected channels, mains interference (power ratio),
 an SNR estimate, dropped packets, and whether the task went above the MVC reference.
 """
 
@@ -11,6 +11,7 @@ from dataclasses import asdict, dataclass
 import numpy as np
 from scipy import signal
 
+from elbowsim.emg.policy import QualityPolicy, clipped_samples, runs_of_equal
 from elbowsim.io.device import EXG_VREF_MV
 
 # Shimmer3 ExG (ADS1292R) full scale: +/- Vref / gain with Vref = 2420 mV, for 24- and 16-bit channels.
@@ -21,7 +22,8 @@ class QcThresholds:
     """Where a number becomes a flag (defaults; see docs/emg.md)."""
 
     rail_fraction: float = 0.999  # a sample within 0.1 % of full scale counts as at the rail
-    stuck_run: int = 3  # or: at least this many samples share the channel's exact maximum (or minimum)
+    # or: a run of this many equal samples at the channel's own maximum or minimum (emg.quality.clip_run_samples)
+    stuck_run: int = QualityPolicy.clip_run_samples
     clipping_fraction: float = 0.001  # flag clipping above 0.1 % of samples
     flat_rms_mV: float = 0.001  # flag flat when the filtered signal's RMS is below 1 microvolt
     flat_repeat_fraction: float = 0.5  # or when over half the consecutive samples repeat exactly
@@ -41,41 +43,23 @@ def exg_rail_mV(gain: float | None) -> float | None:
 
 
 def clipping_fraction(raw_mV: np.ndarray, rail_mV: float | None, thresholds: QcThresholds = DEFAULT_THRESHOLDS) -> float:
-    """Share of samples at the rails: within ``rail_fraction`` of full scale; or, when the rail is not
-    known (no gain configured), equal to the channel's own maximum or minimum when at least
-    ``stuck_run`` samples share that exact value."""
-    x = np.asarray(raw_mV, dtype=float)
-    at_rail = np.zeros(len(x), dtype=bool)
-    if rail_mV is not None:
-        at_rail |= np.abs(x) >= thresholds.rail_fraction * rail_mV
-    # Without a known rail (no gain), a rail shows as many samples at the exact extreme. Only then: a
-    # coarsely quantised (16-bit) channel can meet its extreme a few times without clipping.
-    if rail_mV is None and np.max(x) > np.min(x):  # a constant channel is flat, not clipped
-        for extreme in (np.max(x), np.min(x)):
-            # A continuous signal meets its exact extreme once; many samples there are a rail.
-            hits = x == extreme
-            if np.sum(hits) >= thresholds.stuck_run:
-                at_rail |= hits
-    return float(np.mean(at_rail))
+    """Share of clipped samples (``elbowsim.emg.policy.clipped_samples``): at the ADC full scale when the
+    rail is known, or in runs of ``stuck_run`` equal values at the channel's own maximum or minimum."""
+    return float(np.mean(clipped_samples(raw_mV, rail_mV, min_run=thresholds.stuck_run,
+                                         rail_fraction=thresholds.rail_fraction)))
 
 
 def unusable_samples(raw_mV: np.ndarray, fs: float, rail_mV: float | None,
                      thresholds: QcThresholds = DEFAULT_THRESHOLDS) -> np.ndarray:
-    """Samples that carry no EMG: at the ADC rails, or in runs of identical values lasting ``stuck_s``.
+    """Samples that carry no EMG: clipped (see ``clipping_fraction``), or in runs of identical values
+    lasting ``stuck_s`` anywhere (a stuck or disconnected input).
 
     A cycle touching one of these (within ``unusable_margin_s``) is left out of the averages.
     """
     x = np.asarray(raw_mV, dtype=float)
-    bad = np.zeros(len(x), dtype=bool)
-    if rail_mV is not None:
-        bad |= np.abs(x) >= thresholds.rail_fraction * rail_mV
-    run = max(2, int(round(thresholds.stuck_s * fs)))
-    same = np.concatenate([[False], np.diff(x) == 0])  # sample i equals sample i - 1
-    padded = np.concatenate([[0], same.astype(np.int8), [0]])
-    starts, ends = np.flatnonzero(np.diff(padded) == 1), np.flatnonzero(np.diff(padded) == -1)
-    for start, end in zip(starts, ends, strict=True):
-        if end - start + 1 >= run:  # end - start repeats after the run's first sample
-            bad[start - 1:end] = True
+    bad = clipped_samples(x, rail_mV, min_run=thresholds.stuck_run, rail_fraction=thresholds.rail_fraction)
+    for start, stop in runs_of_equal(x, max(2, int(round(thresholds.stuck_s * fs)))):
+        bad[start:stop] = True
     return bad
 
 

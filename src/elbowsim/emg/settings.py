@@ -11,6 +11,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from elbowsim.emg.policy import QualityPolicy
 from elbowsim.io.schema import schema_default, with_defaults
 
 # The values the chain's own functions accept (the schema lists the same; a test keeps them equal).
@@ -60,6 +61,7 @@ class EmgSettings:
     mvc_plateau_s: float = _cohort("mvc_plateau_s")
     emg_delay_s: float = _cohort("emg_delay_s")
     cohort_key: str = "cohorts.<cohort>"
+    quality: QualityPolicy = QualityPolicy()  # emg.quality: which cycles enter the means
 
     @property
     def muscles(self) -> tuple[str, ...]:
@@ -92,6 +94,7 @@ class EmgSettings:
             segmentation=cohort["segmentation"], events_file=cohort["events_file"],
             mvc_method=cohort["mvc_method"], mvc_plateau_s=float(cohort["mvc_plateau_s"]),
             emg_delay_s=float(cohort["emg_delay_s"]), cohort_key=f"cohorts.{cohort_name}",
+            quality=QualityPolicy.from_config(emg["quality"]),
         )
 
 

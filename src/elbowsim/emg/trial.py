@@ -56,6 +56,7 @@ class Trial:
     units: dict[str, UnitAlignment]
     muscle_units: dict[str, str]  # muscle -> unit label
     warnings: tuple[str, ...] = field(default=())  # from the assembly (filled gaps); the reader's are per unit
+    filled: dict[str, np.ndarray] = field(default_factory=dict)  # muscle -> True where the sample was interpolated
 
     @property
     def n_samples(self) -> int:
@@ -67,6 +68,9 @@ class Trial:
         return max((abs(u.residual_offset_s) for u in self.units.values()), default=0.0)
 
     def filled_samples(self, muscle: str) -> int:
+        """Interpolated samples of one muscle: dropped packets of its unit and empty cells of its channel."""
+        if muscle in self.filled:
+            return int(np.sum(self.filled[muscle]))
         return self.units[self.muscle_units[muscle]].filled_samples
 
 
@@ -115,11 +119,13 @@ def assemble_recordings(recordings: Mapping[str, Recording], channel_map: Mappin
         raise TrialAssemblyError(f"files {sorted(map(str, paths.values()))} overlap by less than two samples")
 
     aligned: dict[str, dict[str, np.ndarray]] = {}
+    filled_masks: dict[str, dict[str, np.ndarray]] = {}
     alignments: dict[str, UnitAlignment] = {}
     all_warnings: list[str] = []
     for unit, r in recordings.items():
         wanted = [c for (u, c) in [*muscle_refs.values(), *extra_refs.values()] if u == unit]
-        aligned[unit], alignments[unit] = _align_unit(unit, r, slots[unit], n, starts[unit], start_ms, fs, wanted)
+        aligned[unit], filled_masks[unit], alignments[unit] = _align_unit(unit, r, slots[unit], n, starts[unit],
+                                                                          start_ms, fs, wanted)
         if alignments[unit].filled_samples:
             all_warnings.append(f"{paths[unit]}: {alignments[unit].filled_samples} samples missing (dropped packets) "
                                 "were filled by linear interpolation between their neighbours")
@@ -134,7 +140,7 @@ def assemble_recordings(recordings: Mapping[str, Recording], channel_map: Mappin
                                      "for UNCAL exports give the cohort's ExG gain so counts become mV")
     return Trial(time_s=np.arange(n) / fs, fs=fs, start_unix_ms=start_ms, emg_mV=emg, extra=extra,
                  extra_units=extra_units, units=alignments, muscle_units={m: u for m, (u, _) in muscle_refs.items()},
-                 warnings=tuple(all_warnings))
+                 warnings=tuple(all_warnings), filled={m: filled_masks[u][c] for m, (u, c) in muscle_refs.items()})
 
 
 def _common_rate(recordings: Mapping[str, Recording], paths: Mapping[str, Path],
@@ -182,7 +188,7 @@ def _unit_grids(recordings: Mapping[str, Recording], paths: Mapping[str, Path],
 
 
 def _align_unit(unit: str, r: Recording, index: np.ndarray, n: int, unit_start_ms: float, start_ms: float,
-                fs: float, wanted: list[str]) -> tuple[dict[str, np.ndarray], UnitAlignment]:
+                fs: float, wanted: list[str]) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray], UnitAlignment]:
     """One unit's wanted channels on the common grid of ``n`` slots from ``start_ms`` (``index``: each row's slot)."""
     period_ms = 1000.0 / fs
     shift = (unit_start_ms - start_ms) / period_ms  # <= 0, in samples
@@ -192,18 +198,24 @@ def _align_unit(unit: str, r: Recording, index: np.ndarray, n: int, unit_start_m
     error_samples = (stamps - (start_ms + kept_index * period_ms)) / period_ms
     filled = n - len(kept_index)
     columns: dict[str, np.ndarray] = {}
+    masks: dict[str, np.ndarray] = {}
     for stem in dict.fromkeys(wanted):
-        values = np.asarray(r.channel(stem).values, dtype=float)[keep]
+        channel = r.channel(stem)
+        values = np.asarray(channel.values, dtype=float)[keep]
         if filled:
             values = np.interp(np.arange(n), kept_index, values)
         columns[stem] = values
+        # A slot is interpolated when no row reached it (dropped packet) or its cell was empty.
+        mask = np.ones(n, dtype=bool)
+        mask[kept_index] = False if channel.filled is None else np.asarray(channel.filled, dtype=bool)[keep]
+        masks[stem] = mask
     alignment = UnitAlignment(
         unit=unit, path=Path(r.path), start_offset_s=(unit_start_ms - start_ms) / 1000.0,
         trimmed_start_samples=int(np.sum(index < 0)), trimmed_end_samples=int(np.sum(index >= n)),
         residual_offset_s=float(shift - np.rint(shift)) / fs,
         max_residual_s=float(np.max(np.abs(error_samples))) / fs,
         filled_samples=int(filled), warnings=tuple(r.warnings))
-    return columns, alignment
+    return columns, masks, alignment
 
 
 Reader = Callable[..., Recording]

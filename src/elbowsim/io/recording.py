@@ -30,6 +30,7 @@ class Channel:
     source_unit: str  # unit as written in the file's units row (e.g. "no_units")
     calibrated: bool  # True for _CAL columns in the file
     values: np.ndarray
+    filled: np.ndarray | None = None  # True where an empty cell was filled by interpolation (None: none was)
 
 
 @dataclass(frozen=True)

@@ -59,24 +59,38 @@ def read_sheet(path: Path, schema_path: Path) -> pd.DataFrame:
     return table.assign(**{c: [row[c] for row in rows] for c in numbers})
 
 
+def _duplicate_lines(path: Path, table: pd.DataFrame, key: list[str], fix: str) -> None:
+    """Refuse rows that repeat an earlier row's ``key`` columns, naming both lines."""
+    first: dict[tuple[str, ...], int] = {}
+    lines = []
+    for line, values in enumerate(table[key].itertuples(index=False, name=None), start=2):
+        if values in first:
+            shown = ", ".join(f"{c} {v!r}" for c, v in zip(key, values, strict=True))
+            lines.append(f"line {line}, columns {key}: {shown} repeats line {first[values]}; allowed: {fix}")
+        first.setdefault(values, line)
+    if lines:
+        _raise(Path(path), lines)
+
+
 def read_participants(path: Path) -> pd.DataFrame:
     """The participants sheet with numeric age, height (m) and mass (kg); ids must be unique."""
     table = read_sheet(path, PARTICIPANTS_SCHEMA)
-    dup = table["participant"][table["participant"].duplicated()].tolist()
-    if dup:
-        raise SheetError(f"{path}: participant ids {dup} appear more than once; ids must be unique")
+    _duplicate_lines(path, table, ["participant"], "each participant id once")
     return table
 
 
 def read_trials(path: Path, raw_dir: Path, participants: pd.DataFrame | None = None) -> pd.DataFrame:
     """The trials sheet; every file must exist under ``raw_dir``; kinds and participants are checked."""
     table = read_sheet(path, TRIALS_SCHEMA)
+    _duplicate_lines(path, table, ["participant", "trial", "unit"], "one file per unit and trial")
     lines = [f"line {i}, column 'file': {row.file!r} not found under {raw_dir}"
              for i, row in enumerate(table.itertuples(index=False), start=2) if not (Path(raw_dir) / row.file).exists()]
     if lines:
         _raise(Path(path), lines)
     if participants is not None:
-        unknown = sorted(set(table["participant"]) - set(participants["participant"]))
-        if unknown:
-            raise SheetError(f"{path}: participants {unknown} are not in the participants sheet")
+        known = set(participants["participant"])
+        lines = [f"line {i}, column 'participant': {p!r} is not in the participants sheet; allowed: one of its ids"
+                 for i, p in enumerate(table["participant"], start=2) if p not in known]
+        if lines:
+            _raise(Path(path), lines)
     return table

@@ -58,7 +58,7 @@ _SHIMMERCAPTURE_UNITS = {"mSecs": "ms", "mVolts": "mV"}
 
 
 class ShimmerWarning(UserWarning):
-    """Something in an export was repaired (a truncated last line, an isolated missing value)."""
+    """Something in an export was repaired (a truncated last line, missing values)."""
 
 
 def is_exg_stem(stem: str) -> bool:
@@ -95,7 +95,24 @@ def _check_expected_rate(rate: float | None) -> float | None:
     return float(rate)
 
 
-def _channel(header: Header, col: HeaderColumn, values: np.ndarray, gain: float | None) -> Channel:
+def _check_counts(header: Header, col: HeaderColumn, values: np.ndarray, filled: np.ndarray | None) -> None:
+    """ADC counts are whole numbers: a fraction means the column holds something else (mV under a units
+    row that says counts), and converting it with the gain would scale it wrongly."""
+    read = values if filled is None else np.where(filled, np.round(values), values)
+    fractional = np.flatnonzero(read != np.round(read))
+    if len(fractional):
+        row = int(fractional[0])
+        raise format_error(
+            header.path,
+            header.n_header_lines + 1 + row,
+            f"column {col.name!r} is UNCAL (its units row says ADC counts, {col.source_unit!r}) but holds "
+            f"{len(fractional)} non-integer value(s), first {float(values[row])!r}: the values are not counts "
+            "(mV under a counts header?). Re-export the file, or fix its units row and column suffix (_CAL, mV)",
+        )
+
+
+def _channel(header: Header, col: HeaderColumn, values: np.ndarray, gain: float | None,
+             filled: np.ndarray | None = None) -> Channel:
     unit = _SHIMMERCAPTURE_UNITS.get(col.source_unit, col.source_unit)
     exg = is_exg_stem(col.stem) or (
         header.variant == "shimmercapture" and SHIMMERCAPTURE_EXG.match(col.stem)
@@ -115,6 +132,7 @@ def _channel(header: Header, col: HeaderColumn, values: np.ndarray, gain: float 
                 f"cohort's `gain` in config/config.yaml (one of {list(EXG_GAINS)}; the ExG gain configured in "
                 "Consensys) or pass --gain to elbowsim inspect",
             )
+        _check_counts(header, col, values, filled)
         bits = 16 if col.stem.upper().endswith("16BIT") else 24
         values = exg_counts_to_mV(values, gain=gain, bits=bits)
         unit = "mV"
@@ -125,6 +143,7 @@ def _channel(header: Header, col: HeaderColumn, values: np.ndarray, gain: float 
         source_unit=col.source_unit,
         calibrated=col.calibrated,
         values=values,
+        filled=filled,
     )
 
 
@@ -157,10 +176,10 @@ def _read_body(
     channels: dict[str, Channel] = {}
     for col in header.columns:
         values = numeric_column(header, frame, col)
-        values, note = repair_missing(header, col, values, stamps)
+        values, filled, note = repair_missing(header, col, values, stamps)
         if note:
             notes.append(note)
-        channels[col.stem] = _channel(header, col, values, gain)
+        channels[col.stem] = _channel(header, col, values, gain, filled)
     for note in notes:
         warnings.warn(note, ShimmerWarning, stacklevel=3)
     return Recording(
@@ -240,7 +259,7 @@ def read_export(
     ``gain`` converts UNCAL ExG counts to mV (required when the file holds any);
     ``required_channels`` are channel stems (e.g. ``EMG_CH1_24BIT``) the file must have;
     ``expected_rate_hz`` refuses a file sampled at another rate. Raises ShimmerFormatError naming
-    the file, the line and the problem; repairs (a truncated last line, an isolated missing value)
+    the file, the line and the problem; repairs (a truncated last line, missing values)
     are reported with ShimmerWarning and in ``Recording.warnings``.
     """
     path = Path(path)

@@ -1,8 +1,8 @@
 """The numeric block of a Shimmer3 export: one ``pandas.read_csv`` call (C engine), then vectorised checks.
 
 Trailing blank lines and a truncated last line are trimmed (reported), a decimal comma is detected,
-cells are checked (numbers, finite, timestamps increasing) and an isolated missing value is filled by
-interpolation (reported); anything worse is refused naming the file and line.
+cells are checked (numbers, finite, timestamps increasing) and missing values are filled by
+interpolation (reported and masked, like dropped packets); anything worse is refused naming the file and line.
 """
 
 from __future__ import annotations
@@ -237,33 +237,26 @@ def check_timestamps(header: Header, stamps: np.ndarray, *, repeats_allowed: boo
 
 def repair_missing(
     header: Header, col: HeaderColumn, values: np.ndarray, stamps: np.ndarray
-) -> tuple[np.ndarray, str | None]:
-    """Interpolate an isolated missing value; refuse a run of two or more."""
+) -> tuple[np.ndarray, np.ndarray | None, str | None]:
+    """Interpolate missing (empty or NaN) values in time; return the values, the mask of filled samples
+    (None when nothing was missing) and a note. Empty cells are treated exactly like dropped packets:
+    filled, counted, and left to the data-quality policy (``elbowsim.emg.policy``), which drops the
+    cycles holding too many of them. A column without any value is refused."""
     missing = np.isnan(values)
     if not missing.any():
-        return values, None
-    rows = np.flatnonzero(missing)
+        return values, None, None
     first_line = header.n_header_lines + 1
+    if missing.all():
+        raise format_error(header.path, first_line, f"column {col.name!r} holds no values")
+    rows = np.flatnonzero(missing)
     starts = missing & ~np.concatenate(([False], missing[:-1]))
     ends = missing & ~np.concatenate((missing[1:], [False]))
     lengths = np.flatnonzero(ends) - np.flatnonzero(starts) + 1
-    if lengths.max() >= 2:
-        k = int(np.argmax(lengths >= 2))
-        start = int(np.flatnonzero(starts)[k])
-        raise format_error(
-            header.path,
-            first_line + start,
-            f"{int(lengths[k])} consecutive missing (empty or NaN) values in column {col.name!r}, lines "
-            f"{first_line + start}-{first_line + start + int(lengths[k]) - 1}; a run of missing samples cannot be "
-            "filled without inventing signal: re-export the file or cut the trial before the damage",
-        )
-    if len(rows) == len(values):
-        raise format_error(header.path, first_line, f"column {col.name!r} holds no values")
     good = ~missing
     values = values.copy()
     values[missing] = np.interp(stamps[missing], stamps[good], values[good])
     shown = ", ".join(str(first_line + r) for r in rows[:5]) + (" ..." if len(rows) > 5 else "")
-    return values, (
-        f"{header.path}: column {col.name!r}: {len(rows)} isolated missing value(s) (line(s) {shown}) "
-        "filled by linear interpolation between their neighbours"
+    return values, missing, (
+        f"{header.path}: column {col.name!r}: {len(rows)} missing value(s) in {len(lengths)} run(s), longest "
+        f"{int(lengths.max())} (line(s) {shown}), filled by linear interpolation between their neighbours"
     )

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import gzip
 import re
+import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -120,6 +121,23 @@ class Source:
     @property
     def tail_offset(self) -> int:
         return self.size - len(self.tail)
+
+
+def read_head(path: Path, size: int = _HEAD_BYTES) -> bytes:
+    """The first ``size`` bytes of an export, decompressed when gzipped (only as far as needed: checking
+    a header does not read the data)."""
+    try:
+        with path.open("rb") as handle:
+            magic = handle.read(2)
+            handle.seek(0)
+            if magic != b"\x1f\x8b":
+                return handle.read(size)
+            with gzip.GzipFile(fileobj=handle) as stream:
+                return stream.read(size)
+    except (EOFError, gzip.BadGzipFile, zlib.error) as exc:
+        raise ShimmerFormatError(f"{path}: the gzip stream is damaged ({exc}); re-compress the export") from exc
+    except OSError as exc:
+        raise ShimmerFormatError(f"{path}: cannot read the file ({exc.strerror or exc})") from exc
 
 
 def _header_lines(raw: bytes, path: Path, count: int) -> tuple[list[str], int]:

@@ -5,7 +5,7 @@ in optimal fibre lengths per second (L0/s), positive when shortening.
 
 * Active force-length, Martin & Schovanec (1999): fLa = 1 - ((l - 1)/0.5)^2, clamped at 0 (outside
   0.5 < l < 1.5 the parabola goes negative, which would be a pushing muscle).
-* Passive force-length, Vilimek (2007): fLp = l^3 exp(8 l - 12.9).
+* Passive force-length: selectable, see ``elbowsim.model.passive`` (default Vilimek 2007).
 * Concentric force-velocity, Martin & Schovanec (1999): fv = (v0 - v)/(v0 + c v), 0 beyond v0.
 * Eccentric force-velocity, two choices:
   ``continuous`` (default), the FitzHugh (1977) form as used by Chow & Darling (1999),
@@ -49,12 +49,6 @@ def active_force_length(fibre_length_norm: np.ndarray) -> np.ndarray:
     """Martin & Schovanec (1999) parabola 1 - ((l - 1)/0.5)^2, clamped at 0."""
     length = np.asarray(fibre_length_norm, dtype=float)
     return np.maximum(1.0 - ((length - 1.0) / 0.5) ** 2, 0.0)
-
-
-def passive_force_length(fibre_length_norm: np.ndarray) -> np.ndarray:
-    """Vilimek (2007) passive curve l^3 exp(8 l - 12.9)."""
-    length = np.asarray(fibre_length_norm, dtype=float)
-    return length**3 * np.exp(8.0 * length - 12.9)
 
 
 def force_velocity(

@@ -42,8 +42,19 @@ class AnthropometricSettings:
 
 
 @dataclass(frozen=True)
+class OpenSimSettings:
+    """``model.opensim``: the model file and how to pose it and map its muscles (``source: opensim``)."""
+
+    file: Path
+    coordinate: str
+    posture_deg: dict[str, float]
+    heads: dict[str, tuple[str, ...]]  # project muscle -> its heads, muscles of the OpenSim model
+    remove_force_types: tuple[str, ...]
+
+
+@dataclass(frozen=True)
 class GeometrySettings:
-    source: str  # pigeon | table
+    source: str  # pigeon | table | opensim
     table_path: Path | None
     table: GeometryTable | None
     table_tolerance_m: float
@@ -60,27 +71,57 @@ class ForceVelocitySettings:
     cadova_b_prime_m_s: float
 
 
+HEAD_PARAMETERS = ("max_isometric_force_N", "optimal_fibre_length_m", "tendon_slack_length_m", "pennation_deg")
+
+
 @dataclass(frozen=True)
-class MuscleParameters:
+class HeadParameters:
+    """One head of a muscle (a muscle without ``heads`` is one head named like the muscle)."""
+
     name: str
     max_isometric_force_N: float
     optimal_fibre_length_m: float
     tendon_slack_length_m: float
     pennation_deg: float
     mt_length_at_0_m: float | None  # Pigeon geometry only
-    pigeon_coefficients: tuple[float, ...] | None  # Pigeon geometry only
+
+
+@dataclass(frozen=True)
+class MuscleParameters:
+    name: str
+    heads: tuple[HeadParameters, ...]
+    pigeon_coefficients: tuple[float, ...] | None  # Pigeon geometry only; every head shares the moment arm
+
+    @property
+    def max_isometric_force_N(self) -> float:
+        return sum(h.max_isometric_force_N for h in self.heads)
+
+
+def _head(name: str, entry: Mapping[str, Any], fallback: Mapping[str, Any], pigeon: bool) -> HeadParameters:
+    length = entry.get("mt_length_at_0_m", fallback.get("mt_length_at_0_m"))
+    return HeadParameters(name, *(float(entry[k]) for k in HEAD_PARAMETERS),
+                          mt_length_at_0_m=float(length) if pigeon else None)
 
 
 def _muscle(name: str, entry: Mapping[str, Any], geometry_source: str) -> MuscleParameters:
     pigeon = geometry_source == "pigeon"
+    heads = entry.get("heads") or {name: entry}
     return MuscleParameters(
         name=name,
-        max_isometric_force_N=float(entry["max_isometric_force_N"]),
-        optimal_fibre_length_m=float(entry["optimal_fibre_length_m"]),
-        tendon_slack_length_m=float(entry["tendon_slack_length_m"]),
-        pennation_deg=float(entry["pennation_deg"]),
-        mt_length_at_0_m=float(entry["mt_length_at_0_m"]) if pigeon else None,
+        heads=tuple(_head(str(h), e, entry, pigeon) for h, e in heads.items()),
         pigeon_coefficients=tuple(float(x) for x in entry["pigeon_coefficients"]) if pigeon else None,
+    )
+
+
+def _opensim(model: Mapping[str, Any], base_dir: str | Path | None) -> OpenSimSettings:
+    o = model["opensim"]
+    path = Path(o["file"])
+    return OpenSimSettings(
+        file=path if path.is_absolute() else Path(base_dir or Path.cwd()) / path,
+        coordinate=str(o["coordinate"]),
+        posture_deg={str(k): float(v) for k, v in o["posture_deg"].items()},
+        heads={m: tuple(o["heads"][m]) for m in model["active_muscles"]},
+        remove_force_types=tuple(o["remove_force_types"]),
     )
 
 
@@ -95,8 +136,13 @@ class ModelSettings:
     anthropometrics: AnthropometricSettings
     geometry: GeometrySettings
     force_velocity: ForceVelocitySettings
+    passive_curve: str  # one of elbowsim.model.passive.PASSIVE_CURVES
+    activation: str  # shared (one activation per muscle) | per_head
+    muscle_curves: str  # project (the Hill curves here) | opensim (the fibre forces OpenSim computes)
+    body: str  # anthropometrics (scaled segment) | opensim (the model's own segments)
     active_muscles: tuple[str, ...]
     muscles: dict[str, MuscleParameters]
+    opensim: OpenSimSettings | None = None
 
     @classmethod
     def from_config(cls, model_section: Mapping[str, Any], base_dir: str | Path | None = None) -> ModelSettings:
@@ -113,6 +159,9 @@ class ModelSettings:
                 table_path = Path(base_dir or Path.cwd()) / table_path
             table = GeometryTable.from_csv(table_path, consistency_tolerance_m=g["table_tolerance_m"])
         return cls(
+            opensim=_opensim(model, base_dir) if g["source"] == "opensim" else None,
+            muscle_curves=model["muscle_curves"],
+            body=model["body"],
             n_frames=int(model["n_frames"]),
             motion=MotionSettings(**{k: float(v) for k, v in model["motion"].items()}),
             gravity_m_s2=float(model["gravity_m_s2"]),
@@ -121,6 +170,8 @@ class ModelSettings:
                                                       for k, v in model["anthropometrics"].items()}),
             geometry=GeometrySettings(g["source"], table_path, table, float(g["table_tolerance_m"])),
             force_velocity=ForceVelocitySettings(**{k: v if isinstance(v, str) else float(v) for k, v in fv.items()}),
+            passive_curve=model["passive_curve"],
+            activation=model["activation"],
             active_muscles=tuple(model["active_muscles"]),
             muscles={str(name): _muscle(str(name), entry, g["source"]) for name, entry in model["muscles"].items()},
         )

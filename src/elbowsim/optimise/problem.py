@@ -30,6 +30,7 @@ class Problem:
     required_moment_Nm: np.ndarray
     lower: np.ndarray = field(default=None)  # type: ignore[assignment]
     upper: np.ndarray = field(default=None)  # type: ignore[assignment]
+    owners: tuple[str, ...] | None = None  # per head: the muscle each unknown belongs to
 
     def __post_init__(self) -> None:
         n, m = len(self.time_s), len(self.muscles)
@@ -88,31 +89,49 @@ class Problem:
             required_moment_Nm=self.required_moment_Nm[frames],
             lower=self.lower[frames],
             upper=self.upper[frames],
+            owners=self.owners,
         )
 
     @classmethod
-    def from_frames(cls, frames: pd.DataFrame, muscles: list[str] | None = None) -> Problem:
-        """Build the problem from the tidy frames table (one row per time and muscle)."""
+    def from_frames(cls, frames: pd.DataFrame, muscles: list[str] | None = None,
+                    activation: str = "shared") -> Problem:
+        """Build the problem from the tidy frames table (one row per time and head).
+
+        ``activation="per_head"`` makes every head an unknown, named by its head. ``"shared"`` gives each
+        muscle one activation for all its heads: its moment arm is the F0-weighted mean r of its heads',
+        and its capacity and passive force are chosen so that r A = sum r_h A_h and r P = sum r_h P_h,
+        which keeps the moment balance exact (they are the sums of the heads' when, as in the Pigeon
+        and OpenSim models, the heads share one moment arm); F0 is the heads' sum.
+        """
         required = {"time_s", "muscle", "moment_arm_m", "active_capacity_N", "passive_force_N",
                     "max_isometric_force_N", "required_moment_Nm"}
         missing = required - set(frames.columns)
         if missing:
             raise ValueError(f"frames table lacks columns {sorted(missing)}")
+        if activation not in ("shared", "per_head"):
+            raise ValueError(f"model.activation: must be 'shared' or 'per_head', got {activation!r}")
+        frames = frames if "head" in frames.columns else frames.assign(head=frames["muscle"])
         order = list(dict.fromkeys(frames["muscle"])) if muscles is None else list(muscles)
+        absent = sorted(set(order) - set(frames["muscle"]))
+        if absent:
+            raise ValueError(f"frames table has no rows for muscle(s) {absent}")
+        frames = frames[frames["muscle"].isin(order)]
+        heads = [h for m in order for h in dict.fromkeys(frames.loc[frames["muscle"] == m, "head"])]
+        times = np.sort(frames["time_s"].unique())
 
         def wide(col: str) -> np.ndarray:
-            table = frames.pivot(index="time_s", columns="muscle", values=col)
-            return table[order].to_numpy(dtype=float)
+            return frames.pivot(index="time_s", columns="head", values=col)[heads].to_numpy(dtype=float)
 
-        times = np.sort(frames["time_s"].unique())
         moment = frames.groupby("time_s")["required_moment_Nm"].first().loc[times].to_numpy(dtype=float)
-        f0 = frames.groupby("muscle")["max_isometric_force_N"].first().loc[order].to_numpy(dtype=float)
-        return cls(
-            time_s=times,
-            muscles=tuple(order),
-            moment_arm_m=wide("moment_arm_m"),
-            active_capacity_N=wide("active_capacity_N"),
-            passive_force_N=wide("passive_force_N"),
-            max_isometric_force_N=f0,
-            required_moment_Nm=moment,
-        )
+        f0 = frames.groupby("head")["max_isometric_force_N"].first().loc[heads].to_numpy(dtype=float)
+        arm, active, passive = wide("moment_arm_m"), wide("active_capacity_N"), wide("passive_force_N")
+        owner = frames.groupby("head")["muscle"].first().loc[heads].to_numpy()
+        owners = tuple(str(o) for o in owner) if activation == "per_head" else None
+        if activation == "shared":
+            member = np.array([[o == m for o in owner] for m in order], dtype=float).T  # heads x muscles
+            muscle_f0 = f0 @ member
+            arm_eff = (arm * f0) @ member / muscle_f0
+            active, passive = (arm * active) @ member / arm_eff, (arm * passive) @ member / arm_eff
+            arm, f0, heads = arm_eff, muscle_f0, order
+        return cls(time_s=times, muscles=tuple(heads), moment_arm_m=arm, active_capacity_N=active,
+                   passive_force_N=passive, max_isometric_force_N=f0, required_moment_Nm=moment, owners=owners)

@@ -200,3 +200,20 @@ def limitations_html(cohort: Mapping[str, Any], emg: Mapping[str, Any]) -> str:
                          "the claims C1-C4 are shown to exercise the machinery, not as findings. How well the EMG "
                          "chain recovers the true activation is shown in the table below.")
     return "<ul>" + "".join(f"<li>{x}</li>" for x in limits) + "</ul>"
+
+
+def model_scaling_html(anthropometrics: Mapping[str, Any], emg_participants: Sequence[str],
+                       exclusions: pd.DataFrame) -> str:
+    """Whom the model is scaled to against whose EMG is averaged; says so when they differ (the model
+    rule scales to every row of the participants sheet, the EMG mean holds the usable participants only)."""
+    n_model, n_emg = int(anthropometrics["n_participants"]), len(emg_participants)
+    text = (f"Anthropometrics used: cohort mean body mass {anthropometrics['body_mass_kg']:.2f} kg and height "
+            f"{anthropometrics['height_m']:.3f} m over {n_model} participants.")
+    if n_model != n_emg:
+        left_out = ", ".join(sorted(map(str, exclusions["participant"]))) or "none listed"
+        text += (f" <strong>The model is scaled to all {n_model} participants of the participants sheet, while "
+                 f"the EMG means hold the {n_emg} participants with usable EMG</strong> (left out of the EMG: "
+                 f"{html.escape(left_out)}; see the exclusions table).")
+    else:
+        text += " These are the participants whose EMG is averaged."
+    return _p(text)

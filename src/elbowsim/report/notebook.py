@@ -5,6 +5,7 @@ from __future__ import annotations
 import hashlib
 import importlib.metadata
 import platform
+import re
 import tempfile
 from collections.abc import Iterable, Mapping
 from pathlib import Path
@@ -19,7 +20,8 @@ REPORTED_PACKAGES = ("elbowsim", "numpy", "scipy", "pandas", "cvxpy", "clarabel"
 
 def execute_notebook(source: Path, output: Path, parameters: Mapping[str, Any], *, kernel: str,
                      timeout_s: int, cwd: Path | None = None) -> None:
-    """Run a jupytext (percent .py) or .ipynb notebook with papermill; ``output`` is the executed copy."""
+    """Run a jupytext (percent .py) or .ipynb notebook with papermill; ``output`` is the executed copy,
+    normalised by :func:`normalise_notebook` (paths relative to ``cwd``)."""
     import papermill
 
     source, output = Path(source), Path(output)
@@ -33,7 +35,59 @@ def execute_notebook(source: Path, output: Path, parameters: Mapping[str, Any], 
         papermill.execute_notebook(str(staged), str(partial), parameters=dict(parameters), kernel_name=kernel,
                                    execution_timeout=timeout_s, cwd=str(cwd) if cwd else None,
                                    progress_bar=False, log_output=True)
+    executed = nbformat.read(partial, as_version=4)
+    normalise_notebook(executed, cwd)
+    nbformat.write(executed, partial)
     partial.replace(output)
+
+
+# Per-run values papermill and the kernel write into a notebook (wall times, temporary paths).
+_RUN_KEYS = ("start_time", "end_time", "duration", "input_path", "output_path", "exception")
+
+
+# Warnings raised in a cell name the kernel's temporary file of that cell (process id and code hash).
+_KERNEL_FILE = re.compile(r"[^\s'\"]*/ipykernel_\d+/\d+\.py")
+
+
+def _relative(node: Any, root: str) -> Any:
+    """``node`` with the absolute directory ``root`` written relative to itself in every string, and the
+    kernel's temporary cell files as ``<cell>``, at any depth."""
+    if isinstance(node, str):
+        node = node.replace(root + "/", "").replace(root, ".")
+        # The cheap test first: images are megabytes of base64 without spaces, where the pattern would crawl.
+        return _KERNEL_FILE.sub("<cell>", node) if "ipykernel_" in node else node
+    if isinstance(node, list):
+        return [_relative(x, root) for x in node]
+    if isinstance(node, dict):
+        return type(node)({k: _relative(v, root) for k, v in node.items()})
+    return node
+
+
+def normalise_notebook(notebook: nbformat.NotebookNode, root: Path | None = None) -> None:
+    """Make an executed notebook (and so its HTML) the same bytes on every run, in place: cell ids by
+    position instead of random ones, no wall times, and paths under ``root`` written relative to it."""
+    for meta in [notebook.metadata.get("papermill", {}), *(c.metadata.get("papermill", {}) for c in notebook.cells)]:
+        for key in _RUN_KEYS:
+            meta.pop(key, None)
+    if root is not None and "papermill" in notebook.metadata:
+        notebook.metadata["papermill"] = nbformat.from_dict(_relative(notebook.metadata["papermill"],
+                                                                      str(Path(root).resolve())))
+    parameters = notebook.metadata.get("papermill", {}).get("parameters")
+    for i, cell in enumerate(notebook.cells):
+        cell["id"] = f"cell-{i}"
+        cell.metadata.pop("execution", None)
+        if parameters is not None and "injected-parameters" in cell.metadata.get("tags", []):
+            # Written again from the relative values: papermill wraps long lines, so the absolute paths'
+            # lengths would still show in the layout.
+            from papermill.translators import translate_parameters
+
+            spec = notebook.metadata.get("kernelspec", {})
+            cell["source"] = translate_parameters(spec.get("name", "python3"), spec.get("language", "python"),
+                                                  parameters, "Parameters")
+        elif root is not None:
+            cell["source"] = _relative(cell["source"], str(Path(root).resolve()))
+            if "outputs" in cell:
+                cell["outputs"] = nbformat.from_dict(_relative(cell["outputs"], str(Path(root).resolve())))
 
 
 def render_html(notebook_path: Path, html_path: Path) -> None:

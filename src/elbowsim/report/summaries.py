@@ -45,3 +45,13 @@ def certified_notes(certification: pd.DataFrame) -> dict[str, str]:
     """Per criterion of :func:`~elbowsim.report.content.certification_summary`: "n/N frames certified, largest gap g"."""
     return {r.criterion: f"{r.n_solved}/{r.n_frames} frames certified, largest gap {r.max_certified_gap:.1e}"
             for r in certification.itertuples()}
+
+
+def cycle_counts(qc: pd.DataFrame) -> pd.DataFrame:
+    """Per muscle, over the task trials of the usable participants: cycles in the means and cycles left out
+    by the data-quality policy, by reason (the QC table's ``cycles_*`` columns; ``elbowsim.emg.policy``)."""
+    columns = [c for c in qc.columns if c.startswith("cycles_")]
+    task = qc[(qc["kind"] == "task")] if "kind" in qc else qc.iloc[0:0]
+    if task.empty or not columns:
+        return pd.DataFrame(columns=["muscle", *columns])
+    return task.groupby("muscle", sort=False)[columns].sum().astype(int).reset_index()

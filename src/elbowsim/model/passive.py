@@ -1,0 +1,94 @@
+"""Passive fibre force-length curves fLp(l), l = L_fibre / L0, as a fraction of F0.
+
+* ``vilimek`` (the paper's), Vilimek (2007): fLp = l^3 exp(8 l - 12.9).
+* ``thelen``, Thelen (2003, J Biomech Eng 125:70, eq. 3): fLp = (exp(kPE (l - 1)/e0) - 1)/(exp(kPE) - 1)
+  with kPE = 4 and e0 = 0.6 (young adults), 0 below l = 1 (the formula turns negative there).
+* ``millard``, Millard et al. (2013, J Biomech Eng 135:021005): OpenSim's FiberForceLengthCurve, two
+  C2-continuous quintic Bezier corners from (1 + e0, 0) to (1 + e1, 1) with stiffness kLow at the foot and
+  kIso = 2/(e1 - e0) at one F0; defaults e0 = 0, e1 = 0.7, kLow = 0.2, curviness 0.75; zero below and
+  linear (slope kIso) beyond.
+* ``none``: no passive force.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+PASSIVE_CURVES = ("vilimek", "thelen", "millard", "none")
+THELEN_K_PE, THELEN_E0 = 4.0, 0.6
+MILLARD_E0, MILLARD_E1, MILLARD_K_LOW, MILLARD_CURVINESS = 0.0, 0.7, 0.2, 0.75
+
+
+def vilimek_passive(length: np.ndarray) -> np.ndarray:
+    """Vilimek (2007) l^3 exp(8 l - 12.9)."""
+    length = np.asarray(length, dtype=float)
+    return length**3 * np.exp(8.0 * length - 12.9)
+
+
+def thelen_passive(length: np.ndarray, k_pe: float = THELEN_K_PE, e0: float = THELEN_E0) -> np.ndarray:
+    """Thelen (2003) exponential, clamped at 0 for slack fibres (l <= 1)."""
+    length = np.asarray(length, dtype=float)
+    value = np.expm1(k_pe * (length - 1.0) / e0) / np.expm1(k_pe)
+    return np.where(length > 1.0, value, 0.0)
+
+
+def _corner(x0: float, y0: float, k0: float, x1: float, y1: float, k1: float, c: float) -> np.ndarray:
+    """Six control points (x, y) of a quintic Bezier corner between two tangent lines (Millard 2012)."""
+    xc = (y1 - y0 - x1 * k1 + x0 * k0) / (k0 - k1)  # the tangent lines' intersection
+    yc = (xc - x1) * k1 + y1
+    p1 = (x0 + c * (xc - x0), y0 + c * (yc - y0))
+    p4 = (x1 + c * (xc - x1), y1 + c * (yc - y1))
+    return np.array([(x0, y0), p1, p1, p4, p4, (x1, y1)], dtype=float)
+
+
+def _bezier(points: np.ndarray, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """x(u), y(u) of a quintic Bezier curve (Bernstein form)."""
+    binom = np.array([1.0, 5.0, 10.0, 10.0, 5.0, 1.0])
+    k = np.arange(6)
+    basis = binom * u[:, None] ** k * (1.0 - u[:, None]) ** (5 - k)
+    return basis @ points[:, 0], basis @ points[:, 1]
+
+
+def _bezier_y_at_x(points: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """y at abscissa x inside the segment; x(u) is monotone, so bisection on u converges (60 halvings)."""
+    lo, hi = np.zeros_like(x), np.ones_like(x)
+    for _ in range(60):
+        mid = 0.5 * (lo + hi)
+        below = _bezier(points, mid)[0] < x
+        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+    return _bezier(points, 0.5 * (lo + hi))[1]
+
+
+def millard_passive(length: np.ndarray, e0: float = MILLARD_E0, e1: float = MILLARD_E1,
+                    k_low: float = MILLARD_K_LOW, curviness: float = MILLARD_CURVINESS,
+                    k_iso: float | None = None) -> np.ndarray:
+    """Millard passive curve as OpenSim 4 builds it (SmoothSegmentedFunctionFactory); ``k_iso`` defaults
+    to 2/(e1 - e0)."""
+    length = np.atleast_1d(np.asarray(length, dtype=float))
+    k_iso = 2.0 / (e1 - e0) if k_iso is None else k_iso
+    x_zero, x_iso = 1.0 + e0, 1.0 + e1
+    x_low = x_zero + min(0.1 / k_iso, 0.1 * (x_iso - x_zero))
+    x_foot = x_zero + 0.5 * (x_low - x_zero)
+    y_low = k_low * (x_low - x_foot)
+    c = 0.1 + 0.8 * curviness  # OpenSim's scaling of the user's curviness
+    foot = _corner(x_zero, 0.0, 0.0, x_low, y_low, k_low, c)
+    rise = _corner(x_low, y_low, k_low, x_iso, 1.0, k_iso, c)
+    out = np.where(length >= x_iso, 1.0 + k_iso * (length - x_iso), 0.0)
+    for points, a, b in ((foot, x_zero, x_low), (rise, x_low, x_iso)):
+        inside = (length > a) & (length < b)
+        if inside.any():
+            out[inside] = _bezier_y_at_x(points, length[inside])
+    return out
+
+
+def passive_force_length(length: np.ndarray, curve: str = "vilimek") -> np.ndarray:
+    """The passive force-length factor fLp(l) of the named curve (one of ``PASSIVE_CURVES``)."""
+    if curve == "vilimek":
+        return vilimek_passive(length)
+    if curve == "thelen":
+        return thelen_passive(length)
+    if curve == "millard":
+        return millard_passive(length).reshape(np.shape(length))
+    if curve == "none":
+        return np.zeros(np.shape(length))
+    raise ValueError(f"model.passive_curve: must be one of {list(PASSIVE_CURVES)}, got {curve!r}")
