@@ -18,29 +18,14 @@ import pytest
 from elbowsim.optimise.criteria import criterion_from_config
 from elbowsim.optimise.problem import Problem
 from elbowsim.optimise.solve import solve
+from tests.optimise.frames import F0, random_problem
 
-F0 = np.array([1059.9, 261.33, 2047.1])
 CRITERIA = [{"name": "sum_squared_activation"}, {"name": "activation_power", "p": 3},
             {"name": "min_max_activation"},
             *({"name": "hill_langmuir", "k": k, "form": form} for form in ("corrected", "as_printed")
               for k in (1, 2, 3, 4))]
 GRID, EDGE, ZOOM, ZOOM_LEVELS = 121, 1201, 21, 8
 TOL = 1e-9
-
-
-def random_problem(seed: int, n: int, m: int) -> Problem:
-    """Frames with both moment signs, some zero-capacity muscles, passive force in half of them, the demand
-    a random fraction of the reachable moment (10 % of frames at 1 - 1e-7 of the limit)."""
-    rng = np.random.default_rng(seed)
-    r = rng.uniform(0.005, 0.05, (n, m)) * rng.choice([-1.0, 1.0], (n, m))
-    active = rng.uniform(50.0, 1500.0, (n, m))
-    active[rng.random((n, m)) < 0.08] = 0.0
-    passive = rng.uniform(0.0, 400.0, (n, m)) * (rng.random((n, m)) < 0.5)
-    c = r * active
-    frac = np.where(rng.random(n) < 0.1, 1 - 1e-7, rng.uniform(0.0, 1.0, n) ** 2)
-    rhs = np.where(rng.random(n) < 0.5, frac * np.maximum(c, 0).sum(1), frac * np.minimum(c, 0).sum(1))
-    return Problem(np.arange(n) * 0.01, tuple(f"m{i}" for i in range(m)), r, active, passive, F0[:m],
-                   rhs + (r * passive).sum(axis=1))
 
 
 def cost_function(entry: dict, active: np.ndarray, passive: np.ndarray):
@@ -114,7 +99,7 @@ def brute_force(cost, c: np.ndarray, b: float, lo: np.ndarray, hi: np.ndarray) -
 
 @pytest.fixture(scope="module", params=[2, 3], ids=["2 muscles", "3 muscles"])
 def frames(request: pytest.FixtureRequest) -> Problem:
-    return random_problem(20261216 + request.param, 60, request.param)
+    return random_problem(20261216 + request.param, 60, request.param, beyond_fraction=0.0)
 
 
 @pytest.mark.parametrize("entry", CRITERIA, ids=lambda e: criterion_from_config(e).label)
