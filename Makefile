@@ -40,7 +40,7 @@ readme-figures: run
 
 # Re-resolve the lock after changing dependencies in pyproject.toml (needs uv: pip install uv).
 lock:
-	uv pip compile pyproject.toml --extra workflow --extra test --extra slurm --extra opensim --generate-hashes --python-version 3.11 -o requirements.lock
+	uv pip compile pyproject.toml --extra workflow --extra test --extra slurm --extra opensim --extra spm --generate-hashes --python-version 3.11 -o requirements.lock
 
 clean:
 	rm -rf $(VENV) .snakemake results report logs

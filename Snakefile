@@ -40,6 +40,7 @@ include: "workflow/rules/emg.smk"
 include: "workflow/rules/model.smk"
 include: "workflow/rules/optimise.smk"
 include: "workflow/rules/compare.smk"
+include: "workflow/rules/uncertainty.smk"
 include: "workflow/rules/report.smk"
 
 
@@ -47,3 +48,4 @@ rule all:
     default_target: True
     input:
         all_targets(),
+        uncertainty.default_targets(config, cohort_names()),

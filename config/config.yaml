@@ -48,38 +48,35 @@ model:
     com_fraction: 0.682            # centre of mass from elbow / forearm length
     gyration_fraction: 0.827       # radius of gyration about the elbow / forearm length
     hand_load_kg: 0.0
-  geometry: {source: pigeon, table: null}   # pigeon | table (CSV: angle_deg, muscle, moment_arm_m, mt_length_m)
+  # The default model (docs/model.md, "The default model against OpenSim"): Holzbaur et al. (2005) geometry
+  # as in the MoBL-ARMS 4.1 model (Saul et al. 2015), each head on its own, MoBL-ARMS muscle parameters and
+  # Millard curves. config/scenarios/paper-model.yaml restores the paper's (Pigeon, lumped, Vilimek).
+  geometry: {source: table, table: resources/geometry/holzbaur2005-mobl41.csv}   # table | pigeon | opensim
   force_velocity: {c: 4.0, v0_L0_per_s: 10.0, eccentric: continuous}   # continuous | cadova_printed
+  active_curve: millard            # millard | martin_schovanec (the paper's)
+  passive_curve: millard           # millard | vilimek (the paper's) | thelen | none
+  millard:                         # the MoBL-ARMS 4.1 model's curve parameters (every head the same)
+    active: {min_length: 0.4327, transition_length: 0.728, max_length: 1.595, shallow_slope: 0.4613, minimum: 0.0}
+    passive: {strain_at_zero_force: 0.0, strain_at_one_norm_force: 0.6405, stiffness_at_low_force: 0.0751,
+              stiffness_at_one_norm_force: 6.3163, curviness: 0.6658}
+  activation: shared               # shared (a muscle's heads share one activation) | per_head
   active_muscles: [biceps, brachioradialis, triceps]
-  muscles:
+  muscles:                         # per head: F0 (N), L0 (m), tendon slack length (m), pennation (deg), MoBL-ARMS 4.1
     biceps:
-      max_isometric_force_N: 1059.9
-      optimal_fibre_length_m: 0.1157
-      tendon_slack_length_m: 0.2723
-      pennation_deg: 0.0
-      mt_length_at_0_m: 0.421
-      pigeon_coefficients: [14.660, 4.5322, 1.8047, -2.9883, 0.0, 0.0]
+      heads:
+        BIClong: {max_isometric_force_N: 525.1, optimal_fibre_length_m: 0.1157, tendon_slack_length_m: 0.2723, pennation_deg: 0.0}
+        BICshort: {max_isometric_force_N: 316.8, optimal_fibre_length_m: 0.1321, tendon_slack_length_m: 0.1923, pennation_deg: 0.0}
     brachioradialis:
-      max_isometric_force_N: 261.33
-      optimal_fibre_length_m: 0.1726
-      tendon_slack_length_m: 0.1330
-      pennation_deg: 0.0
-      mt_length_at_0_m: 0.331
-      pigeon_coefficients: [19.490, 1.6681, 10.084, -6.5171, 0.0, 0.0]
+      heads:
+        BRD: {max_isometric_force_N: 276.0, optimal_fibre_length_m: 0.1726, tendon_slack_length_m: 0.1330, pennation_deg: 0.0}
     triceps:
-      max_isometric_force_N: 2047.1
-      optimal_fibre_length_m: 0.1138
-      tendon_slack_length_m: 0.098
-      pennation_deg: 9.0
-      mt_length_at_0_m: 0.167
-      pigeon_coefficients: [-23.287, -3.0284, 12.886, -19.092, 13.277, -3.5171]
+      heads:
+        TRIlong: {max_isometric_force_N: 771.8, optimal_fibre_length_m: 0.134, tendon_slack_length_m: 0.143, pennation_deg: 12.0}
+        TRIlat: {max_isometric_force_N: 717.5, optimal_fibre_length_m: 0.1138, tendon_slack_length_m: 0.098, pennation_deg: 9.0}
+        TRImed: {max_isometric_force_N: 717.5, optimal_fibre_length_m: 0.1138, tendon_slack_length_m: 0.0908, pennation_deg: 9.0}
     brachialis:
-      max_isometric_force_N: 987.26
-      optimal_fibre_length_m: 0.0858
-      tendon_slack_length_m: 0.0535
-      pennation_deg: 0.0
-      mt_length_at_0_m: 0.146
-      pigeon_coefficients: [5.5492, 2.3080, 2.3425, -2.0530, 0.0, 0.0]
+      heads:
+        BRA: {max_isometric_force_N: 1177.37, optimal_fibre_length_m: 0.0858, tendon_slack_length_m: 0.0535, pennation_deg: 0.0}
 
 criteria:
   - {name: sum_squared_activation}
@@ -98,6 +95,26 @@ comparison:
   onset_threshold: 0.5             # fraction of each curve's range for onset/offset
   repeated_measures: friedman      # friedman | mixedlm
   alpha: 0.05
+
+# Parameter uncertainty (docs/uncertainty.md): every factor multiplies its nominal value. The spreads are
+# sourced, or marked as judgements, in docs/uncertainty.md.
+uncertainty:
+  enabled: true
+  seed: 15
+  n_draws: 64                      # propagation draws (quantiles, the draws' metrics, claim robustness)
+  chunk_size: 32                   # draws per Snakemake job
+  parameters:
+    max_isometric_force: {distribution: lognormal, sd: 0.25, lower: 0.5, upper: 2.0}
+    optimal_fibre_length: {distribution: normal, sd: 0.1, lower: 0.7, upper: 1.3}
+    tendon_slack_length: {distribution: normal, sd: 0.03, lower: 0.91, upper: 1.09}
+    moment_arm_scale: {distribution: normal, sd: 0.1, lower: 0.7, upper: 1.3}
+    mass_fraction: {distribution: normal, sd: 0.1, lower: 0.7, upper: 1.3}
+    forearm_length_fraction: {distribution: normal, sd: 0.05, lower: 0.85, upper: 1.15}
+    com_fraction: {distribution: normal, sd: 0.05, lower: 0.85, upper: 1.15}
+    gyration_fraction: {distribution: normal, sd: 0.05, lower: 0.85, upper: 1.15}
+  overrides: {}                    # <head or muscle>: {<kind>: {distribution: ..., ...}}
+  sobol: {enabled: true, base_samples: 16, groups: kind, resamples: 200, confidence_level: 0.95}
+  spm: {enabled: true, alpha: 0.05}
 
 figures:
   dpi: 300

@@ -40,6 +40,15 @@ from elbowsim.compare.tables import MIN_CAPACITY_FRACTION
 from elbowsim.optimise.criteria import criterion_from_config
 from elbowsim.report import figures as fig_main
 from elbowsim.report import supplementary as fig_supp
+from elbowsim.report.cohort_text import (
+    anthropometrics_html,
+    assumed_anthropometrics,
+    coverage_from_summary,
+    emg_coverage_html,
+    export_calibration,
+    own_models_html,
+    segmentation_html,
+)
 from elbowsim.report.content import (
     certification_summary,
     ground_truth_recovery,
@@ -75,6 +84,16 @@ compared_method = comparison.get("method", "global")
 labels = [criterion_from_config(c).label for c in criteria]
 activations = table["activations"]
 n_participants = int(table["summary"]["participant"].nunique())
+predicted_muscles = list(dict.fromkeys(activations["muscle"].astype(str)))
+coverage = table.get("muscle_coverage_table")
+if coverage is None:  # results written before the EMG stage wrote muscle_coverage.csv
+    coverage = coverage_from_summary(table["summary"], predicted_muscles)
+segmentation = table.get("segmentation_table")
+exports = export_calibration(raw_files, root=root_dir)
+uncal = [f for f, is_uncal in exports.items() if is_uncal]
+emg_n = table["cohort_summary"].groupby("muscle")["n_participants"].max() if "n_participants" in \
+    table["cohort_summary"] else pd.Series(dtype=float)
+single_participant = len(emg_n) > 0 and int(emg_n.max()) <= 1
 
 
 def show(fig, name):
@@ -106,9 +125,22 @@ display(HTML(f"<h1>{title}</h1>{banner}<p>{cohort.get('description', '')}</p>"))
 # %%
 certification = certification_summary(activations, method="global")
 certified = certified_notes(certification)
-display(HTML(methods_html(cohort, emg, model, labels, methods, solvers, table["mvc"], n_participants, certified)))
+display(HTML(methods_html(cohort, emg, model, labels, methods, solvers, table["mvc"], n_participants, certified,
+                          uncal_exports=uncal, n_exports=len(exports), segmentation=segmentation)))
+display(HTML(emg_coverage_html(coverage, predicted_muscles, n_participants)))
+show_table(coverage, "EMG per muscle: participants recorded, participants usable (in the means and metrics) "
+           "and who has none; a muscle of the model with no EMG has n = 0.")
+assumed = (assumed_anthropometrics(table["anthropometrics_table"]) if "anthropometrics_table" in table
+           else pd.DataFrame(columns=["participant"]))
 display(HTML(model_scaling_html(anthropometrics, sorted(table["summary"]["participant"].astype(str).unique()),
-                                table["exclusions"])))
+                                table["exclusions"], n_assumed=int(assumed["participant"].nunique()))))
+if "anthropometrics_table" in table:
+    display(HTML(anthropometrics_html(table["anthropometrics_table"])))
+    show_table(table["anthropometrics_table"], "Height and body mass per participant and where each value "
+               f"came from (measured, or assumed by cohorts.{cohort['name']}.anthropometrics_fallback).",
+               collapsed=not len(assumed))
+people_sheet = pd.read_csv(Path(root_dir) / str(cohort["participants"]), dtype=str, keep_default_na=False)
+display(HTML(own_models_html(people_sheet, float(model["anthropometrics"].get("hand_load_kg", 0.0)))))
 display(HTML(repeated_measures_html(comparison.get("repeated_measures", "friedman"), n_participants)))
 
 # %% [markdown]
@@ -127,10 +159,10 @@ show(fig_main.plot_predicted_activations(activations, method="global", frames=ta
                                          low_capacity_fraction=low_capacity),
      "fig4_predicted_activations")
 
-# %% [markdown]
-# ### Fig. 5 — prediction against EMG (cohort mean ± SD)
-
 # %%
+# The heading fits the data: one participant has no SD band.
+display(HTML("<h3>Fig. 5 — prediction against EMG (" + ("one participant's mean" if single_participant else
+                                                          "cohort mean ± SD") + ")</h3>"))
 show(fig_main.plot_prediction_vs_emg(activations, table["cohort_summary"], method=compared_method,
                                      frames=table["frames"], low_capacity_fraction=low_capacity),
      "fig5_prediction_vs_emg")
@@ -147,7 +179,8 @@ show_table(cohort_metric_table(metrics),
            "inside the search, the lag is at least this large). Frames where a muscle's active capacity is below "
            f"{100 * low_capacity:g} % of F0 are left out (its activation is nearly undetermined there). p-values "
            "treat frames as independent and are optimistic.")
-show_table(participant_metric_summary(metrics), "Per-participant RMSE and r: mean and SD across participants.")
+show_table(participant_metric_summary(metrics), "Per-participant RMSE and r: mean and SD across participants "
+           "(per muscle over the participants with its EMG; no SD for one participant).")
 omnibus, pairwise = split_criteria_tests(table["criteria_tests"])
 show_table(omnibus, "Criteria compared across participants (repeated measures): the omnibus test per "
            "muscle and metric.")
@@ -177,6 +210,35 @@ show_table(certification, "Certified global optimum per criterion: frames solved
            "largest per-frame certified gap (a proven bound on the distance to the global optimum).")
 
 # %% [markdown]
+# ### The model against OpenSim
+
+# %%
+from elbowsim.report import opensim as versus_opensim
+
+if "opensim_reference_geometry" not in inputs:
+    display(HTML(versus_opensim.not_configured_html()))
+else:
+    ref_geometry, ref_activations = table["opensim_reference_geometry"], table["opensim_reference_activations"]
+    ref_name = Path(comparison["opensim_reference"]["file"]).name
+    display(HTML(
+        f"<p>This run's model against the OpenSim model <code>{ref_name}</code> on the same task: the run's motion, "
+        "active muscles and required moment, J1 (sum of squared activations) solved with the certified global "
+        "method. The reference takes OpenSim's own active and passive fibre forces (rigid tendons, its force-velocity "
+        "curve at the run's speeds) with one activation per muscle; the model its configured curves and "
+        f"activation ({model.get('activation', 'shared')}). Values on the flexion half, every 10 deg; a muscle's "
+        "moment arm is the F0-weighted mean of its heads'.</p><p>"
+        + " ".join(versus_opensim.reference_sentences(ref_geometry, ref_activations)) + "</p>"))
+    show_table(versus_opensim.moment_arm_table(ref_geometry),
+               f"Moment arms (mm; flexion positive) per muscle: this run's model, the OpenSim model {ref_name} and "
+               "their difference (model minus OpenSim).")
+    show_table(versus_opensim.activation_table(ref_activations),
+               f"J1 activations per muscle: this run's model, the OpenSim model {ref_name} (with its passive fibre "
+               "force) and their difference (model minus OpenSim).")
+    show(versus_opensim.plot_reference_comparison(ref_geometry, ref_activations), "fig_opensim_reference")
+    display(HTML("<p><em>Moment arm (top) and J1 activation (bottom) against elbow angle per muscle on the "
+                 f"flexion half: this run's model solid, the OpenSim model {ref_name} dashed.</em></p>"))
+
+# %% [markdown]
 # ## Supplementary figures
 
 # %%
@@ -188,6 +250,58 @@ show(fig_supp.plot_emg_quality(example, table["mvc"], participant=participant), 
 show(fig_supp.plot_metrics_heatmap(metrics, level="cohort"), "figS4_metrics_heatmap")
 if "slsqp" in set(activations["method"]):
     show(fig_supp.plot_solver_comparison(activations), "figS5_solver_comparison")
+
+# %% [markdown]
+# ## Parameter uncertainty and sensitivity
+
+# %%
+from elbowsim.report import uncertainty as unc
+
+if "uncertainty_quantiles" not in inputs:
+    display(HTML("<p>Not run: <code>uncertainty.enabled</code> is false, or the geometry comes from an OpenSim "
+                 "model (<code>model.geometry.source: opensim</code>), whose parameters the uncertainty stage "
+                 "does not sample (docs/uncertainty.md).</p>"))
+else:
+    bands = table["uncertainty_quantiles"]
+    robustness = table["uncertainty_robustness"]
+    sobol_table = table["uncertainty_sobol"]
+    display(HTML(unc.uncertainty_intro_html(bands, robustness, sobol_table)))
+    show(unc.with_bands(fig_main.plot_predicted_activations(activations, method="global", frames=table["frames"],
+                                                            low_capacity_fraction=low_capacity), bands,
+                        list(unc.FIGURE_CRITERIA)), "figU1_predicted_activations_bands")
+    display(HTML("<p><em>Fig. 4 with the parameter draws: every criterion's nominal curve (solid); for J1 and "
+                 "k = 4 the 5-95 % band of the draws (shaded in its colour) and their median (dotted). Every "
+                 "criterion's quantiles are in results/&lt;cohort&gt;/uncertainty/activations_quantiles.csv."
+                 "</em></p>"))
+    show(unc.with_bands(fig_main.plot_prediction_vs_emg(activations, table["cohort_summary"], method=compared_method,
+                                                        frames=table["frames"], low_capacity_fraction=low_capacity),
+                        bands, list(unc.FIGURE_CRITERIA)), "figU2_prediction_vs_emg_bands")
+    display(HTML("<p><em>Fig. 5 with the parameter draws: J1 and k = 4, nominal (solid), 5-95 % band and median "
+                 "(dotted), against the cohort's EMG.</em></p>"))
+    show_table(unc.metrics_band_table(table["uncertainty_metrics_summary"]),
+               "Agreement with the cohort-mean EMG over the draws: RMSE and Pearson r of the nominal model and "
+               "the median and 5-95 % range over the draws.")
+    show_table(unc.robustness_table(robustness),
+               "Robustness of the paper's claims: in how many draws each claim holds (the same measurements as "
+               "the claims table above, on each draw's certified solutions).")
+    if len(sobol_table):
+        show(unc.plot_sobol_indices(sobol_table), "figU3_sobol_indices")
+        display(HTML("<p><em>Sobol' indices of each muscle's mean activation (top) and its RMSE against EMG "
+                     "(bottom) for J1 and k = 4: total index (bar, with its bootstrap confidence interval) and "
+                     "first-order index (dot) per factor group. Wide intervals mean too few base samples "
+                     "(uncertainty.sobol.base_samples).</em></p>"))
+        show_table(sobol_table, "Sobol' indices of every criterion, muscle and output with their confidence "
+                   "half-widths (click to open)", collapsed=True)
+    if "uncertainty_spm_curves" in inputs:
+        display(HTML("<h3>SPM over the cycle</h3><p>" + unc.SPM_ADDS + "</p>"))
+        show(unc.plot_spm(table["uncertainty_spm_curves"]), "figU4_spm")
+        display(HTML("<p><em>SPM{t} of the participants' EMG minus the nominal prediction (J1 and k = 4) with "
+                     "the two-tailed critical thresholds (dashed); where the curve crosses a threshold the EMG "
+                     "differs significantly from the prediction. Grey: frames where the prediction is "
+                     "undetermined.</em></p>"))
+        show_table(unc.spm_table(table["uncertainty_spm_clusters"]),
+                   "Supra-threshold clusters per criterion and muscle: where in the cycle the EMG differs from "
+                   "the prediction, the cluster's p-value and the direction.", collapsed=True)
 
 # %% [markdown]
 # ## Data quality and exclusions
@@ -202,6 +316,10 @@ qc = table["qc"]
 flagged = qc_flags(qc)
 show_table(flagged if len(flagged) else qc.head(0), f"Quality-control flags raised ({len(flagged)} of {len(qc)} "
            "participant x trial x muscle rows); nothing was excluded silently.")
+if segmentation is not None:
+    display(HTML(segmentation_html(segmentation, float(emg.get("cycle_period_s", 0)))))
+    show_table(segmentation, "Segmentation per participant: method, cycle period and where it came from "
+               "(events, configured, or estimated from the data).", collapsed=True)
 quality = emg.get("quality", {})
 show_table(cycle_counts(qc), "Task cycles per muscle, summed over the usable participants: in the means "
            "(cycles_used) and left out by the data-quality policy: flat or disconnected channel, clipped or stuck "

@@ -2,7 +2,7 @@
 
 import pandas as pd
 
-from elbowsim.compare.claims import claims_by_solver, paper_claims
+from elbowsim.compare.claims import claims_by_solver, emg_participant_counts, muscles_with_emg, paper_claims
 from elbowsim.compare.metrics import comparison_metrics
 from elbowsim.compare.solver_check import solver_comparison
 from elbowsim.compare.statistics import criteria_tests
@@ -21,11 +21,17 @@ capacity = {"min_capacity_fraction": options["min_capacity_fraction"], "frames":
 activations = read_table(snakemake.input.activations)
 summary = read_table(snakemake.input.summary)
 cohort_summary = read_table(snakemake.input.cohort_summary)
-# Per-participant model scaling: each participant's EMG against the model scaled to that participant.
+# Participants with their own model (per-participant scaling, or their own hand load): their EMG against it.
 own = {pid: read_table(path) for pid, path in zip(snakemake.params.participants,
                                                    snakemake.input.participant_activations, strict=True)}
+predicted = sorted(set(activations["muscle"]))
+with_emg = muscles_with_emg(cohort_summary)
+log.info("muscles predicted: %s; with EMG (participants): %s; without EMG: %s", predicted,
+         emg_participant_counts(cohort_summary), [m for m in predicted if m not in with_emg] or "none")
 metrics = comparison_metrics(activations, summary, cohort_summary, method=options["method"],
-                             participant_activations=own or None, **curve_options, **capacity)
+                             participant_activations=own or None,
+                             every_participant_own=snakemake.params.every_participant_own, **curve_options,
+                             **capacity)
 write_table(metrics, snakemake.output.metrics)
 write_table(criteria_tests(metrics, method=options["repeated_measures"], alpha=options["alpha"]),
             snakemake.output.criteria_tests)
@@ -42,3 +48,5 @@ by_solver = (claims_by_solver(activations, cohort_summary, **curve_options, **cl
              else claims.iloc[0:0])
 write_table(by_solver, snakemake.output.claims_by_solver)
 log.info("claims: %s", claims[["claim", "holds"]].to_dict("records"))
+for row in claims[claims["holds"].isna()].itertuples():
+    log.info("claim %s %s", row.claim, row.value)

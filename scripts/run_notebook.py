@@ -24,11 +24,16 @@ parameters = {
 }
 root = Path.cwd()
 parameters["inputs"] = {k: str((root / v).resolve()) for k, v in inputs.items()}
-parameters["raw_files"] = [str((root / f).resolve()) for f in p.raw_files]
+# Raw files as configured (relative to the working directory, absolute, or through symlinks): the
+# provenance table lists them so; the notebook reads them from root_dir.
+parameters["raw_files"] = [str(f) for f in p.raw_files]
 parameters["root_dir"] = str(root)
 log.info("executing %s with kernel %s", snakemake.input.notebook, p.kernel)
-execute_notebook(Path(snakemake.input.notebook), Path(snakemake.output.notebook), parameters,
-                 kernel=p.kernel, timeout_s=p.timeout_s, cwd=root)
+stderr = execute_notebook(Path(snakemake.input.notebook), Path(snakemake.output.notebook), parameters,
+                          kernel=p.kernel, timeout_s=p.timeout_s, cwd=root)
+# Warnings and other stderr output of the cells belong in this log, not in the report.
+for cell, text in stderr:
+    log.warning("report notebook, cell %d (stderr, left out of the report):\n%s", cell, text.rstrip())
 for figure in snakemake.output.figures:
     if not Path(figure).exists():
         raise SystemExit(f"the report notebook did not write {figure}")

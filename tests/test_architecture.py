@@ -12,7 +12,8 @@ SRC = Path(__file__).resolve().parents[1] / "src"
 PACKAGE = SRC / "elbowsim"
 MAX_MODULE_LINES = 500
 # Lower layers never import higher ones; the top level (config, cli, runlog, workflow_lint) may import any.
-LAYERS = {"io": 0, "model": 1, "emg": 1, "optimise": 2, "synthetic": 2, "compare": 3, "report": 4}
+LAYERS = {"io": 0, "model": 1, "emg": 1, "optimise": 2, "synthetic": 2, "compare": 3, "uncertainty": 4,
+          "report": 5}
 
 
 def module_name(path: Path) -> str:

@@ -101,7 +101,7 @@ BAD = [
     ("cohorts.demo.segmentation", "events", "cohorts.demo.events_file: got None; allowed: a non-empty string "
                                             "(segmentation 'events' needs a CSV"),
     ("cohorts.demo.chanel_map", {}, "cohorts.demo.chanel_map: unknown key; the keys allowed under cohorts.demo "
-                                    "are ['channel_map', "),
+                                    "are ['anthropometrics_fallback', 'channel_map', "),
     # the elbow model
     ("model.force_velocity.c", -1, "model.force_velocity.c: got -1; allowed: a number > 0"),
     ("model.force_velocity.v0_L0_per_s", 0, "model.force_velocity.v0_L0_per_s: got 0; allowed: a number > 0"),
@@ -122,25 +122,26 @@ BAD = [
                                                 "and < 1"),
     ("model.anthropometrics.hand_load_kg", -2, "model.anthropometrics.hand_load_kg: got -2; allowed: a number >= 0"),
     ("model.anthropometrics.scaling", "median", "model.anthropometrics.scaling: got 'median'; allowed: one of"),
-    ("model.geometry.source", "osim", "model.geometry.source: got 'osim'; allowed: one of ['pigeon', 'table', 'opensim']"),
-    ("model.geometry.source", "table", "model.geometry.table: got None; allowed: a non-empty string (source 'table' "
-                                       "needs the path of a CSV"),
+    ("model.geometry.source", "osim", "model.geometry.source: got 'osim'; allowed: one of ['table', 'pigeon', 'opensim']"),
+    ("model.geometry.table", None, "model.geometry.table: got None; allowed: a non-empty string (source 'table' "
+                                   "needs the path of a CSV"),
     ("model.geometry", {"source": "table"}, "model.geometry.table: missing (required when model.geometry.source is "
                                             "'table')"),
     ("model.active_muscles", ["biceps", "biceps"], "model.active_muscles: got ['biceps', 'biceps']; allowed: a list "
                                                    "with at least 1 item(s) and without repeats"),
     ("model.active_muscles", [], "model.active_muscles: got []; allowed: a list with at least 1 item(s)"),
-    ("model.muscles.biceps.max_isometric_force_N", 0, "model.muscles.biceps.max_isometric_force_N: got 0; allowed: "
-                                                      "a number > 0"),
-    ("model.muscles.biceps.max_isometric_force_N", DELETE, "model.muscles.biceps.max_isometric_force_N: missing"),
-    ("model.muscles.triceps.pennation_deg", 95, "model.muscles.triceps.pennation_deg: got 95; allowed: a number >= 0 "
-                                                "and < 90"),
+    ("model.muscles.biceps.heads.BIClong.max_isometric_force_N", 0,
+     "model.muscles.biceps.heads.BIClong.max_isometric_force_N: got 0; allowed: a number > 0"),
+    ("model.muscles.biceps.heads.BIClong.max_isometric_force_N", DELETE,
+     "model.muscles.biceps.heads.BIClong.max_isometric_force_N: missing"),
+    ("model.muscles.triceps.heads.TRIlat.pennation_deg", 95,
+     "model.muscles.triceps.heads.TRIlat.pennation_deg: got 95; allowed: a number >= 0 and < 90"),
+    ("model.active_curve", "hill", "model.active_curve: got 'hill'; allowed: one of ['millard', 'martin_schovanec']"),
+    ("model.millard.active.max_length", 0.9, "model.millard.active.max_length: got 0.9; allowed: a number > 1"),
     ("model.muscles.triceps.pigeon_coefficients", [1, 2, 3], "model.muscles.triceps.pigeon_coefficients: got [1, 2, "
                                                              "3]; allowed: a list with exactly 6 items"),
-    ("model.muscles.triceps.pigeon_coefficients", DELETE, "model.muscles.triceps.pigeon_coefficients: missing "
-                                                          "(required when model.geometry.source is 'pigeon'"),
-    ("model.muscles.biceps.tendon_slack_length_m", True, "model.muscles.biceps.tendon_slack_length_m: got True; "
-                                                         "allowed: a number >= 0"),
+    ("model.muscles.biceps.heads.BICshort.tendon_slack_length_m", True,
+     "model.muscles.biceps.heads.BICshort.tendon_slack_length_m: got True; allowed: a number >= 0"),
     ("model.muscles.biceps.optimal_length", 0.1, "model.muscles.biceps.optimal_length: unknown key; the keys allowed "
                                                  "under model.muscles.biceps are"),
     # the criteria
@@ -242,13 +243,27 @@ def test_nyquist_follows_each_cohort_rate(config):
     assert validate_config(fast)["emg"]["bandpass"]["high_hz"] == 200
     slow = changed(config, "cohorts.demo.sampling_rate_hz", 128)
     slow["cohorts"]["other"] = dict(slow["cohorts"]["demo"], sampling_rate_hz=200)
+    slow["run_cohorts"] = ["demo", "other"]
     (message,) = problems(slow)  # one message for the key, naming both cohorts
     assert "emg.bandpass.high_hz: 120 Hz is not below the Nyquist frequency of cohort(s) demo (128 Hz), other " \
            "(200 Hz); use less than 64 Hz" in message
 
 
+def test_only_the_cohorts_being_run_are_checked(config, tmp_path):
+    # A cohort not in run_cohorts, with a rate too slow for the band-pass and no folders, blocks nothing.
+    config["cohorts"]["pilot"] = dict(config["cohorts"]["demo"], sampling_rate_hz=100, raw_dir="nowhere",
+                                      participants="nowhere/p.csv", trials="nowhere/t.csv")
+    config["run_cohorts"] = ["demo"]
+    assert validate_config(config, base_dir=ROOT)["cohorts"]["pilot"]["raw_dir"] == "nowhere"
+    config["run_cohorts"] = ["demo", "pilot"]
+    found = problems(config, base_dir=ROOT)
+    assert [m.split(":")[0] for m in found] == ["config key cohorts.pilot.raw_dir", "config key cohorts.pilot.participants",
+                                                "config key cohorts.pilot.trials", "config key emg.bandpass.high_hz"]
+
+
 def test_missing_cohort_paths_are_named(config, tmp_path):
-    found = problems(config, base_dir=tmp_path)
+    # Only the cohort's paths (a relative geometry table is missing under tmp_path as well, reported apart).
+    found = [m for m in problems(config, base_dir=tmp_path) if m.startswith("config key cohorts.")]
     assert [m.split(":")[0] for m in found] == [f"config key cohorts.demo.{f}" for f in ("raw_dir", "participants",
                                                                                           "trials")]
     assert "'data/raw/demo' does not exist" in found[0]
@@ -264,7 +279,7 @@ def test_geometry_table_is_checked_when_the_run_starts(config, tmp_path):
     (tmp_path / "geometry.csv").write_text("angle_deg,muscle,moment_arm_m,mt_length_m\n"
                                            + "".join(f"{a},biceps,0.0,0.3\n" for a in (0, 70, 140)))
     (message,) = problems(table, base_dir=tmp_path)
-    assert "has no rows for active muscle(s) ['brachioradialis', 'triceps']" in message
+    assert "has no rows for active muscle(s) or head(s) ['BRD', 'TRIlong', 'TRIlat', 'TRImed']" in message
 
 
 # ---- one source for each fact ---------------------------------------------------------------------------
@@ -378,3 +393,17 @@ def test_readme_defaults_are_the_schema_defaults():
             assert any(w in rows[key] for w in _written(node["default"])), (key, node["default"], rows[key])
             checked += 1
     assert checked > 70
+
+
+def test_reference_model_is_checked_before_any_job(config, tmp_path):
+    for name in ("raw", "p.csv", "t.csv"):
+        (tmp_path / name).touch()
+    config["cohorts"]["demo"].update(raw_dir="raw", participants="p.csv", trials="t.csv")
+    config["model"]["geometry"]["table"] = str(ROOT / config["model"]["geometry"]["table"])
+    ref = changed(config, "comparison.opensim_reference", {"file": "arm.osim", "heads": {"biceps": ["BIClong"]}})
+    (message,) = problems(ref, base_dir=tmp_path)
+    assert message.startswith("config key comparison.opensim_reference.file: 'arm.osim' does not exist")
+    (tmp_path / "arm.osim").touch()
+    (message,) = problems(ref, base_dir=tmp_path)
+    assert message.startswith("config key comparison.opensim_reference.heads: no OpenSim muscles for active "
+                              "muscle(s) ['brachioradialis', 'triceps']")

@@ -22,9 +22,24 @@ def _skipped(directory: str, names: list[str]) -> list[str]:
             if n in ANYWHERE_SKIP or n.endswith(".egg-info") or (top and n in TOP_LEVEL_SKIP)]
 
 
-def copy_repo(dest: Path) -> Path:
+# The uncertainty stage of a test run: "small" (every part of it, on fewer draws: the suite runs the
+# demo pipeline many times), "off" (tests of other stages), or "default" (config/config.yaml as shipped).
+SMALL_UNCERTAINTY = {"  n_draws: 64 ": "  n_draws: 16 ", "  chunk_size: 32 ": "  chunk_size: 8 ",
+                     "base_samples: 16,": "base_samples: 4,"}
+NO_UNCERTAINTY = {"uncertainty:\n  enabled: true": "uncertainty:\n  enabled: false"}
+
+
+def copy_repo(dest: Path, uncertainty: str = "small") -> Path:
     """A copy of the checkout without generated files, for a workflow run that cannot touch this one."""
     shutil.copytree(ROOT, dest, ignore=_skipped)
+    edits = {"small": SMALL_UNCERTAINTY, "off": NO_UNCERTAINTY, "default": {}}[uncertainty]
+    config = dest / "config" / "config.yaml"
+    text = config.read_text()
+    for old, new in edits.items():
+        if old not in text:
+            raise AssertionError(f"config/config.yaml no longer has {old!r}; update tests/workflow_helpers.py")
+        text = text.replace(old, new, 1)
+    config.write_text(text)
     return dest
 
 

@@ -16,8 +16,15 @@ latency-wait: 60
 #   slurm_account: mylab
 #   slurm_partition: short
 
-# The per-participant jobs (group "participant" in workflow/rules) go to SLURM in bundles of this many
-# participants: one queue entry and one Snakemake start-up per bundle instead of per participant.
+# The EMG stage of 20 participants per SLURM job, one after another in one process
+# (participants_per_emg_job, config/README.md; docs/cluster.md): one queue entry and one start-up per 20
+# participants. A --config on the command line replaces this list: repeat participants_per_emg_job=20 in it.
+config:
+  - participants_per_emg_job=20
+# The other per-participant jobs (group "participant" in workflow/rules: the per-participant model and
+# optimisation, and emg_participant with participants_per_emg_job=1) go to SLURM in bundles of this many
+# participants: one queue entry per bundle instead of per participant (but still one Snakemake start-up
+# per job inside the bundle, which is why the EMG stage uses batches instead).
 group-components:
   participant: 20
 # Inside a bundle the executor's job step runs one job after another, so a bundle needs one CPU: run

@@ -162,6 +162,15 @@ def _register_builtin_subcommands() -> None:
             _configure_inspect,
             _run_inspect,
         )
+    if "geometry-table" not in SUBCOMMANDS:
+        from elbowsim.model import geometry_export
+
+        add_subcommand(
+            "geometry-table",
+            "write a geometry table (moment arm and musculotendon length per head and angle) from an OpenSim model",
+            geometry_export.add_arguments,
+            geometry_export.run,
+        )
     # elbowsim simulate-demo (defined in elbowsim.synthetic.demo)
     if "simulate-demo" not in SUBCOMMANDS:
         from elbowsim.synthetic import demo

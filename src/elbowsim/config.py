@@ -52,11 +52,30 @@ def _cross_checks(config: dict[str, Any], base_dir: Path | None) -> list[tuple[s
         if name not in config["cohorts"]:
             problems.append(("run_cohorts", f"{name!r} is not a cohort (defined: {known}); add its block under "
                                             "cohorts or remove it"))
-    for name, cohort in config["cohorts"].items():
+    # Only the cohorts being run: another cohort's block (its paths, its rate) cannot block this run.
+    running = {n: c for n, c in config["cohorts"].items() if n in (config["run_cohorts"] or config["cohorts"])}
+    for name, cohort in running.items():
         problems += _cohort_checks(name, cohort, active, base_dir)
-    problems += _rate_checks(config["emg"], config["cohorts"])
+    problems += _rate_checks(config["emg"], running)
     problems += _cycle_checks(config)
+    problems += _reference_checks(config["comparison"]["opensim_reference"], active, base_dir)
     return problems
+
+
+def _reference_checks(ref: dict[str, Any], active: list[str] | None, base_dir: Path | None) -> list[tuple[str, str]]:
+    """A reference OpenSim model needs its file and heads for every active muscle, checked before any job."""
+    key = "comparison.opensim_reference"
+    if not ref["file"]:
+        return []
+    path = Path(ref["file"])
+    if base_dir is not None and not (path if path.is_absolute() else Path(base_dir) / path).is_file():
+        return [(f"{key}.file", f"{ref['file']!r} does not exist (relative to {base_dir}); fix the path or set "
+                                "it to null to leave the comparison out")]
+    unmapped = [m for m in active or [] if m not in ref["heads"]]
+    if unmapped:
+        return [(f"{key}.heads", f"no OpenSim muscles for active muscle(s) {unmapped}; map each to the model's "
+                                 "muscles, e.g. biceps: [BIClong, BICshort]")]
+    return []
 
 
 def _cycle_checks(config: dict[str, Any]) -> list[tuple[str, str]]:
@@ -111,9 +130,11 @@ def _model_checks(model: dict[str, Any], base_dir: Path | None) -> list[tuple[st
         table = GeometryTable.from_csv(path, consistency_tolerance_m=geometry["table_tolerance_m"])
     except GeometryTableError as error:
         return [("model.geometry.table", str(error))]
-    absent = [name for name in active if name not in table.curves]
+    # A head's rows are looked up by the head's name, then by its muscle's (elbowsim.model.frames).
+    absent = [head for name in active for head in (model["muscles"][name].get("heads") or [name])
+              if head not in table.curves and name not in table.curves]
     if absent:
-        return [("model.geometry.table", f"{path} has no rows for active muscle(s) {absent} (it has "
+        return [("model.geometry.table", f"{path} has no rows for active muscle(s) or head(s) {absent} (it has "
                                          f"{list(table.curves)}); add them or edit model.active_muscles")]
     return []
 

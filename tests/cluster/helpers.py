@@ -8,9 +8,14 @@ import subprocess
 from dataclasses import dataclass
 from pathlib import Path
 
+import yaml
+
 from tests.workflow_helpers import snakemake
 
 SLURM_SH = Path(__file__).resolve().parent / "slurm.sh"
+PROFILE = yaml.safe_load((Path(__file__).resolve().parents[2] / "profiles/slurm/config.yaml").read_text())
+# The profile's --config entries (participants_per_emg_job): a dry run given them plans what the cluster runs.
+PROFILE_CONFIG = ("--config", *PROFILE["config"])
 
 # The test cluster has no slurmdbd, so status comes from squeue (slurm.sh keeps finished jobs visible for
 # MinJobAge, well above 3 x the first-check delay the executor requires for squeue). The short first

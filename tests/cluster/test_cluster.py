@@ -14,6 +14,7 @@ import pytest
 
 from tests.cluster.helpers import (
     CLUSTER_ARGS,
+    PROFILE_CONFIG,
     cluster_snakemake,
     differing_tables,
     result_files,
@@ -26,13 +27,15 @@ from tests.workflow_helpers import SNAKEMAKE, copy_repo, planned_jobs, snakemake
 pytestmark = pytest.mark.cluster
 
 EXECUTED_RULE = re.compile(r"^\s*(local)?rule (\w+):$", re.M)
+EMG_BATCH = "emg_participants_demo_P01_P15"
+LOCALRULES = re.compile(r"^localrules:\n((?:    \w+,?\n)+)", re.M)
 
 
 @pytest.fixture(scope="module")
 def demo_runs(slurm, tmp_path_factory):
     base = tmp_path_factory.mktemp("cluster-demo")
     local, cluster = copy_repo(base / "local"), copy_repo(base / "cluster")
-    planned = planned_jobs(cluster)
+    planned = planned_jobs(cluster, *PROFILE_CONFIG)
     # One after the other: two report notebooks starting at once on one host can race for kernel ports.
     snakemake(local, "--cores", "2")
     proc = cluster_snakemake(cluster)
@@ -40,7 +43,7 @@ def demo_runs(slurm, tmp_path_factory):
 
 
 def test_every_non_local_job_went_through_sbatch(demo_runs):
-    _, _, output, planned = demo_runs
+    _, cluster, output, planned = demo_runs
     jobs = submissions(output)
     seen = slurm_jobs(run_id(output))
     # What Snakemake says it submitted is what SLURM ran, and every one of them completed.
@@ -51,11 +54,15 @@ def test_every_non_local_job_went_through_sbatch(demo_runs):
     for job in jobs:
         remote.update(rule for local, rule in EXECUTED_RULE.findall(job.log.read_text()) if not local)
     local = Counter(rule for is_local, rule in EXECUTED_RULE.findall(output) if is_local)
-    assert set(local) == {"emg_participant_usable", "emg_cohort", "report_notebook", "report_html", "all"}
+    assert set(local) <= declared_localrules(cluster) | {"all"}, local
+    assert "emg_participant_usable" in local and "report_html" in local
     assert remote + local == Counter(planned)
-    # 15 participants fit in one bundle of group-components: 1 group job + model, optimise, compare.
-    assert len(jobs) == 4
-    assert sum(comment.startswith("rule_participant") for _, comment in seen.values()) == 1, seen
+    # The profile's participants_per_emg_job (20) puts the demo's 15 participants in one EMG job, run by one
+    # process, and no per-participant EMG job; nothing else of the demo is grouped: one SLURM job per
+    # planned job that is not local.
+    assert "emg_participant" not in planned and planned[EMG_BATCH] == 1, planned
+    assert len(jobs) == sum(n for rule, n in planned.items() if rule not in local)
+    assert sum(comment == f"rule_{EMG_BATCH}" for _, comment in seen.values()) == 1, seen
 
 
 def test_cluster_results_are_byte_identical_to_a_local_run(demo_runs):
@@ -67,30 +74,55 @@ def test_cluster_results_are_byte_identical_to_a_local_run(demo_runs):
 
 def test_cancelled_job_is_detected_and_rerun(demo_runs):
     local, cluster, _, _ = demo_runs
-    for stage in ("results/demo/optimisation", "results/demo/comparison", "results/demo/report", "report"):
+    for stage in ("results/demo/emg", "results/demo/optimisation", "results/demo/comparison",
+                  "results/demo/report", "report"):
         subprocess.run(["rm", "-rf", str(cluster / stage)], check=True)
-    proc = subprocess.Popen([SNAKEMAKE, *CLUSTER_ARGS], cwd=cluster, stdout=subprocess.PIPE,
+    # --keep-going: the optimise job is still submitted after the EMG job failed.
+    proc = subprocess.Popen([SNAKEMAKE, *CLUSTER_ARGS, "--keep-going"], cwd=cluster, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT, text=True)
+    # The EMG job is cancelled once it has written its first participant's files, the optimise job while
+    # it is queued or running: what a cancelled job wrote must not survive.
+    first = cluster / "results/demo/emg/participants/P01/status.json"
+    cancelled_emg = wait_and_cancel(f"rule_{EMG_BATCH}", timeout_s=300, once=first.exists)
     cancelled = wait_and_cancel("rule_optimise_wildcards_demo", timeout_s=300)
     out, _ = proc.communicate(timeout=600)
     assert proc.returncode != 0, out[-3000:]
     # Reported as a failure on the node: SLURM's state, and the path of the job's SLURM log.
-    error = out.split("Error in rule optimise:", 1)[1]
-    assert f"SLURM-job '{cancelled}' failed, SLURM status is: 'CANCELLED'" in error, out[-3000:]
-    assert str(cluster / f".snakemake/slurm_logs/rule_optimise/demo/{cancelled}.log") in error
+    for rule, job_id, log in ((EMG_BATCH, cancelled_emg, f"rule_{EMG_BATCH}/{cancelled_emg}.log"),
+                              ("optimise", cancelled, f"rule_optimise/demo/{cancelled}.log")):
+        error = out.split(f"Error in rule {rule}:", 1)[1]
+        assert f"SLURM-job '{job_id}' failed, SLURM status is: 'CANCELLED'" in error, out[-3000:]
+        assert str(cluster / ".snakemake/slurm_logs" / log) in error
+    assert not first.exists()
     assert not (cluster / "results/demo/optimisation/activations.csv").exists()
-    # The next invocation plans the cancelled job again and completes the pipeline.
-    assert planned_jobs(cluster).get("optimise") == 1
+    # The next invocation plans the cancelled jobs again and completes the pipeline.
+    again_planned = planned_jobs(cluster, *PROFILE_CONFIG)
+    assert again_planned.get(EMG_BATCH) == 1 and again_planned.get("optimise") == 1, again_planned
     again = cluster_snakemake(cluster)
-    assert any(j.log.parts[-3] == "rule_optimise" for j in submissions(again.stdout + again.stderr))
-    assert "Nothing to be done" in (lambda p: p.stdout + p.stderr)(snakemake(cluster, "-n"))
+    rerun = {part for j in submissions(again.stdout + again.stderr) for part in j.log.parts
+             if part.startswith("rule_")}
+    assert {"rule_optimise", f"rule_{EMG_BATCH}"} <= rerun, rerun
+    assert "Nothing to be done" in (lambda p: p.stdout + p.stderr)(snakemake(cluster, "-n", *PROFILE_CONFIG))
     assert not differing_tables(local, cluster)
 
 
-def wait_and_cancel(comment_prefix: str, timeout_s: float) -> str:
-    """scancel the first queued or running job whose comment starts with the prefix; its SLURM id."""
+def declared_localrules(work) -> set[str]:
+    """The rules named in the `localrules:` blocks of workflow/rules/."""
+    names = set()
+    for path in (work / "workflow/rules").glob("*.smk"):
+        for block in LOCALRULES.findall(path.read_text()):
+            names.update(name.strip() for name in block.split(",") if name.strip())
+    return names
+
+
+def wait_and_cancel(comment_prefix: str, timeout_s: float, once=lambda: True) -> str:
+    """scancel the first queued or running job whose comment starts with the prefix, as soon as `once()`
+    is true; its SLURM id."""
     deadline = time.monotonic() + timeout_s
     while time.monotonic() < deadline:
+        if not once():
+            time.sleep(0.2)
+            continue
         out = subprocess.run(["squeue", "--noheader", "--format=%i|%T|%k"], capture_output=True, text=True,
                              check=True).stdout
         for line in out.splitlines():

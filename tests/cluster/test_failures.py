@@ -1,8 +1,9 @@
 """An unusable participant on the cluster, with --keep-going, against the same run on this machine.
 
 The unusable participant is planted in the tests' copies of the demo: P03's flexion-extension recording
-of one unit is cut to its first rows (the header stays valid, so the run starts). Its EMG job, on the
-node in a participant bundle, records it as unusable; its usability check (a local rule) then fails.
+of one unit is cut to its first rows (the header stays valid, so the run starts). Its EMG stage, run on
+the node in the EMG job of the demo's participants, records it as unusable; its usability check (a local
+rule) then fails.
 """
 
 from __future__ import annotations
@@ -47,9 +48,11 @@ def test_unusable_participant_fails_with_its_reason(failing_runs):
     _, _, _, cluster, code, output = failing_runs
     assert code != 0
     assert REASON in output.split("Error in rule emg_participant_usable", 1)[1]
-    # Its EMG job ran on the node, in one bundle (that SLURM job's log lists it), and recorded the reason.
-    bundles = [j for j in submissions(output) if f"participant={PARTICIPANT}" in j.log.read_text()]
-    assert len(bundles) == 1 and bundles[0].log.parts[-2].startswith("group_participant"), bundles
+    # Its EMG stage ran on the node, in the one EMG job of the demo's participants (that SLURM job's log
+    # lists its outputs), and recorded the reason.
+    status = f"results/demo/emg/participants/{PARTICIPANT}/status.json"
+    jobs = [j for j in submissions(output) if status in j.log.read_text()]
+    assert len(jobs) == 1 and jobs[0].log.parts[-2] == "rule_emg_participants_demo_P01_P15", jobs
     assert f"participant {PARTICIPANT}: UNUSABLE" in (cluster / f"logs/demo/emg/{PARTICIPANT}.log").read_text()
 
 

@@ -124,7 +124,7 @@ def test_a_claim_whose_muscle_has_no_emg_is_not_testable_and_the_others_are_unch
     full = paper_claims(acts, cohort, metrics).set_index("claim")
     no_triceps = cohort.assign(mean=cohort["mean"].where(cohort["muscle"] != "triceps"))
     out = paper_claims(acts, no_triceps, metrics).set_index("claim")
-    assert pd.isna(out.loc["C4", "holds"]) and "['triceps']" in out.loc["C4", "value"]
+    assert pd.isna(out.loc["C4", "holds"]) and out.loc["C4", "value"].startswith("not testable: no triceps EMG")
     assert out.loc[["C1", "C2", "C3"], "value"].tolist() == full.loc[["C1", "C2", "C3"], "value"].tolist()
     assert out.loc[["C1", "C2", "C3"], "holds"].tolist() == full.loc[["C1", "C2", "C3"], "holds"].tolist()
 

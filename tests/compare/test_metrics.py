@@ -255,6 +255,20 @@ def test_per_participant_model_predictions_are_compared_with_that_participants_e
         comparison_metrics(acts, summary, cohort, participant_activations={"P01": acts}, **SETTINGS)
 
 
+def test_a_participant_with_an_own_model_uses_it_and_the_others_use_the_cohort_model():
+    # A participant with their own hand load has their own model; the rest share the cohort's.
+    curves = {c: v for c, v in claims_curves().items() if c in (J1, HILL[3])}
+    acts = activation_table(curves)
+    summary, cohort = emg_tables(EMG_MEANS, n_participants=2)
+    scaled = activation_table({c: {m: 1.5 * v for m, v in per.items()} for c, per in curves.items()})
+    table = comparison_metrics(acts, summary, cohort, participant_activations={"P01": scaled},
+                               every_participant_own=False, **SETTINGS)
+    for pid, factor in (("P00", 1.0), ("P01", 1.5)):
+        row = table[(table["participant"] == pid) & (table["muscle"] == "biceps") & (table["criterion"] == J1)]
+        emg = summary[(summary["participant"] == pid) & (summary["muscle"] == "biceps")]["mean"].to_numpy()
+        assert row["rmse"].iloc[0] == pytest.approx(np.sqrt(np.mean((factor * curves[J1]["biceps"] - emg) ** 2)))
+
+
 
 def test_infeasible_frames_are_excluded_from_the_metrics():
     curves = {J1: claims_curves()[J1]}

@@ -9,6 +9,7 @@ import yaml
 
 from elbowsim.emg import chain, cycles, participant, trial
 from elbowsim.emg.cohort import (
+    TABLE_NAMES,
     ParticipantOutcome,
     concat_usable,
     exclusions_table,
@@ -73,7 +74,7 @@ def test_missing_mvc_trial_makes_the_participant_unusable_with_the_reason():
                                           model_time)
     assert not outcome.usable
     assert "H05" in outcome.reason and "triceps" in outcome.reason
-    assert all(list(outcome.tables[name].columns) == list(TABLE_COLUMNS[name]) for name in TABLE_COLUMNS)
+    assert all(list(outcome.tables[name].columns) == list(TABLE_COLUMNS[name]) for name in TABLE_NAMES)
     assert all(len(t) == 0 for t in outcome.tables.values())
     good = process_participant_outcome("H01", trials[trials["participant"] == "H01"], HOSTILE, settings,
                                        model_time)

@@ -14,6 +14,7 @@ import yaml
 
 from elbowsim.emg.participant import TABLE_COLUMNS, EmgDataError, cohort_summary, process_participant
 from elbowsim.emg.settings import EmgSettings
+from elbowsim.io.participants import Overrides
 from elbowsim.io.recording import Channel, Recording
 
 REPO = Path(__file__).resolve().parents[2]
@@ -321,6 +322,53 @@ def test_cohort_summary_equals_numpy() -> None:
         cohort_summary([summaries[0], bad])
     with pytest.raises(EmgDataError, match="no participant summaries"):
         cohort_summary([])
+
+
+def test_cohort_summary_of_a_muscle_uses_the_participants_who_have_it() -> None:
+    rng = np.random.default_rng(9)
+    curves = {f"P{i}": rng.random((2, len(TAU))) for i in range(3)}
+    summaries = []
+    for pid, m in curves.items():
+        muscles = ["biceps"] if pid == "P1" else ["biceps", "triceps"]  # P1 has no triceps EMG
+        summaries.append(pd.DataFrame({"participant": pid, "time_s": np.tile(TAU, len(muscles)),
+                                       "muscle": np.repeat(muscles, len(TAU)), "mean": m[:len(muscles)].ravel(),
+                                       "sd": 0.1, "n_cycles": 10}))
+    out = cohort_summary(summaries).set_index(["muscle", "time_s"])
+    triceps = out.loc["triceps"]
+    np.testing.assert_allclose(triceps["mean"], (curves["P0"][1] + curves["P2"][1]) / 2)
+    np.testing.assert_allclose(triceps["sd"], np.std([curves["P0"][1], curves["P2"][1]], axis=0, ddof=1))
+    assert (triceps["n_participants"] == 2).all() and (out.loc["biceps", "n_participants"] == 3).all()
+    np.testing.assert_allclose(out.loc["biceps", "mean"], np.mean([c[0] for c in curves.values()], axis=0))
+
+
+def test_fewer_repetitions_than_expected_in_a_long_recording_do_not_blame_a_cut_file() -> None:
+    # 10 repetitions in a 26-s recording, 12 expected (24 s): long enough, so the file was not cut short.
+    s = settings().for_participant(Overrides(n_cycles=12), Path("/raw"))
+    with pytest.warns(UserWarning) as caught:
+        out = run(*participant(), s=s)
+    note = next(str(w.message) for w in caught if "repetitions" in str(w.message))
+    assert "only 10 of 12 repetitions were found" in note and "did not repeat 12 times" in note
+    assert "cut short" not in note
+    assert out["segmentation"]["n_cycles_found"].tolist() == [10]
+    assert out["segmentation"]["n_cycles_expected"].tolist() == [12]
+    assert "did not repeat 12 times" in out["qc"].loc[out["qc"]["kind"] == "task", "problems"].iloc[0]
+
+
+def test_the_segmentation_row_reports_the_estimated_period() -> None:
+    out = run(*participant())
+    row = out["segmentation"].iloc[0]
+    assert (row["method"], row["period_source"], row["trial"]) == ("motion", "estimated", "FlexExt")
+    assert abs(row["period_s"] - P) < 0.002 and row["periodicity_score"] > 0.9 and row["n_cycles_found"] == N
+
+
+def test_a_participant_without_a_muscle_has_no_rows_for_it() -> None:
+    rows, recordings = participant()
+    rows = rows[rows["trial"] != "MVC-triceps"]  # triceps not recorded: no MVC trial either
+    s = settings().for_participant(Overrides(muscles=("biceps", "brachioradialis")), Path("/raw"))
+    out = run(rows[rows["unit"] == "A"], recordings, s=s)
+    for name in ("summary", "cycles", "mvc", "qc", "envelopes"):
+        assert set(out[name]["muscle"]) == {"biceps", "brachioradialis"}, name
+    assert out["summary"]["mean"].notna().all()
 
 
 # ---- through the real reader --------------------------------------------------------------------------

@@ -63,7 +63,8 @@ def test_a_missing_mvc_trial_is_refused_naming_participant_and_muscle(tmp_path):
         _preflight(cohort)
     problems = str(info.value).split("\n  - ")[1:]
     assert problems == [f"cohort 'h': {cohort.trials_csv}: participant P02: no MVC trial of triceps for unit 'B' (a "
-                        "row with kind 'mvc', muscle 'triceps', unit 'B'); record it, or remove the participant's "
+                        "row with kind 'mvc', muscle 'triceps', unit 'B'); record it, list the muscles this "
+                        "participant has in the participants sheet's 'muscles' column, or remove the participant's "
                         "rows to leave it out"]
 
 
@@ -115,11 +116,11 @@ def test_a_damaged_header_is_refused_and_headers_are_read_once(tmp_path):
 # --- the sheets ---------------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize(("column", "value", "allowed"), [
-    ("mass_kg", "-77", "got -77.0; allowed: a number >= 20 and <= 300"),
-    ("mass_kg", "0", "got 0.0; allowed: a number >= 20 and <= 300"),
-    ("mass_kg", "771", "got 771.0; allowed: a number >= 20 and <= 300"),
-    ("height_m", "170", "got 170.0; allowed: a number >= 1.0 and <= 2.5"),
-    ("age_years", "130", "got 130.0; allowed: a number >= 0 and <= 120"),
+    ("mass_kg", "-77", "got -77.0; allowed: a number >= 20 and <= 300, or empty/NA"),
+    ("mass_kg", "0", "got 0.0; allowed: a number >= 20 and <= 300, or empty/NA"),
+    ("mass_kg", "771", "got 771.0; allowed: a number >= 20 and <= 300, or empty/NA"),
+    ("height_m", "170", "got 170.0; allowed: a number >= 1.0 and <= 2.5, or empty/NA"),
+    ("age_years", "130", "got 130.0; allowed: a number >= 0 and <= 120, or empty/NA"),
     ("participant", "P.01", "got 'P.01'; allowed: a string matching the pattern ^[A-Za-z0-9_-]+$"),
     ("participant", "P 01", "got 'P 01'; allowed: a string matching the pattern ^[A-Za-z0-9_-]+$"),
     ("participant", "P\u00e901", "got 'P\u00e901'; allowed: a string matching the pattern ^[A-Za-z0-9_-]+$"),
@@ -178,3 +179,101 @@ def test_quality_policy_keys_are_checked_and_defaulted():
     with pytest.raises(ConfigError, match=r"emg\.quality\.max_filled_fraction: got 1\.5; allowed: a number >= 0 "
                                           r"and <= 1"):
         validate_config(config)
+
+
+# --- per-participant set-up (the participants sheet's override columns) -----------------------------------
+
+def _people_edit(cohort, pid, **cells):
+    people = pd.read_csv(cohort.participants_csv, dtype=str, keep_default_na=False)
+    for column, value in cells.items():
+        if column not in people:
+            people[column] = ""
+        people.loc[people["participant"] == pid, column] = value
+    people.to_csv(cohort.participants_csv, index=False)
+
+
+def _problems(info):
+    return str(info.value).split("\n  - ")[1:]
+
+
+def test_a_participant_without_a_muscle_passes_with_its_muscles_listed(tmp_path):
+    cohort = copy_cohort(tmp_path / "raw", ("P01", "P02"))
+    trials = _trials(cohort)
+    # P02: no triceps recorded, so no triceps MVC trial and no unit B file in the task trial.
+    drop = (trials["participant"] == "P02") & ((trials["muscle"] == "triceps") | ((trials["kind"] == "task")
+                                                                                  & (trials["unit"] == "B")))
+    trials[~drop].to_csv(cohort.trials_csv, index=False)
+    with pytest.raises(PreflightError) as info:
+        _preflight(cohort)
+    problems = _problems(info)
+    assert any("task trial FlexExt: no file for unit 'B'" in p and "'muscles' column" in p for p in problems)
+    _people_edit(cohort, "P02", muscles="biceps;brachioradialis")
+    _preflight(cohort)
+
+
+def test_bad_overrides_are_refused_naming_sheet_line_and_column(tmp_path):
+    cohort = copy_cohort(tmp_path / "raw", ("P01", "P02"))
+    _people_edit(cohort, "P02", muscles="biceps;anconeus", events_file="events/P02.csv", segmentation="events")
+    with pytest.raises(PreflightError) as info:
+        _preflight(cohort, motion_channel=None, segmentation="envelope")
+    problems = _problems(info)
+    sheet = cohort.participants_csv
+    assert problems[0] == (f"cohort 'h': {sheet} line 3, column 'muscles': ['anconeus'] are not muscles of "
+                           "cohorts.h.channel_map ['biceps', 'brachioradialis', 'triceps']; list only mapped muscles, "
+                           ";-separated, or leave the cell empty for all of them")
+    assert problems[1] == (f"cohort 'h': {sheet} line 3, column 'events_file': {cohort.raw_dir / 'events/P02.csv'} not "
+                           f"found (a relative path is relative to the cohort's raw_dir {cohort.raw_dir}); fix the path "
+                           "or empty the cell")
+    _people_edit(cohort, "P02", muscles="", events_file="", segmentation="motion")
+    with pytest.raises(PreflightError) as info:
+        _preflight(cohort, motion_channel=None, segmentation="envelope")
+    assert _problems(info) == [f"cohort 'h': {sheet} line 3, column 'segmentation': 'motion' needs "
+                               "cohorts.h.motion_channel, which is null; set it, or give this participant 'envelope' "
+                               "or 'events'"]
+
+
+def test_a_participants_own_events_file_is_read_relative_to_raw_dir(tmp_path):
+    cohort = copy_cohort(tmp_path / "raw", ("P01", "P02"))
+    (cohort.raw_dir / "events").mkdir()
+    (cohort.raw_dir / "events" / "P02.csv").write_text(
+        "participant,trial,cycle,start_s\n" + "".join(f"P02,Other,{k},{2.0 * k}\n" for k in range(1, 11)))
+    _people_edit(cohort, "P02", segmentation="events", events_file="events/P02.csv")
+    with pytest.raises(PreflightError) as info:
+        _preflight(cohort)
+    assert _problems(info) == [f"cohort 'h': {cohort.raw_dir / 'events/P02.csv'}: no events for participant P02, "
+                               "trial FlexExt; add its cycle starts"]
+    (cohort.raw_dir / "events" / "P02.csv").write_text(
+        "participant,trial,cycle,start_s\n" + "".join(f"P02,FlexExt,{k},{2.0 * k}\n" for k in range(1, 11)))
+    _preflight(cohort)  # P01 keeps the cohort's motion segmentation
+
+
+def test_a_missing_channel_is_reported_before_the_missing_mvc_row_it_explains(tmp_path):
+    cohort = copy_cohort(tmp_path / "raw", ("P01", "P02"))
+    trials = _trials(cohort)
+    trials[~((trials["participant"] == "P02") & (trials["muscle"] == "triceps"))].to_csv(cohort.trials_csv, index=False)
+    channel_map = copy.deepcopy(cohort.block["channel_map"])
+    channel_map["triceps"]["channel"] = "EMG_CH3_24BIT"  # a channel the exports do not have
+    with pytest.raises(PreflightError) as info:
+        _preflight(cohort, channel_map=channel_map)
+    p02 = [p for p in _problems(info) if "P02" in p]
+    header = next(i for i, p in enumerate(p02) if "no channel(s) ['EMG_CH3_24BIT'] in its header" in p)
+    mvc = next(i for i, p in enumerate(p02) if "no MVC trial of triceps" in p)
+    assert header < mvc
+    assert "(its channel is not in the task file either, see above: was triceps recorded?)" in p02[mvc]
+
+
+def test_own_hand_load_with_unknown_anthropometrics_needs_the_fallback(tmp_path):
+    cohort = copy_cohort(tmp_path / "raw", ("P01", "P02"))
+    _people_edit(cohort, "P02", height_m="NA", mass_kg="", hand_load_kg="2.0")
+    with pytest.raises(PreflightError) as info:
+        _preflight(cohort)
+    problems = _problems(info)
+    key = "cohorts.h.anthropometrics_fallback"
+    assert problems == [
+        f"cohort 'h': {cohort.participants_csv} line 3, column '{c}': participant P02 has no {c} and its own model "
+        f"needs it; fill the cell, or set {key}.{c} to cohort_mean or a value (printed as assumed in the report)"
+        for c in ("height_m", "mass_kg")]
+    _preflight(cohort, anthropometrics_fallback={"height_m": "cohort_mean", "mass_kg": 75.0})
+    # Without its own model (no own hand load), the cohort-mean model uses P01's measured values alone.
+    _people_edit(cohort, "P02", hand_load_kg="")
+    _preflight(cohort)

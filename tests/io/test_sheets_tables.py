@@ -26,8 +26,34 @@ def test_participants_sheet_parsed_and_checked(tmp_path):
         read_participants(_write(tmp_path, "d.csv", PEOPLE + "P01,30,f,1.70,60,right\n"))
     with pytest.raises(SheetError, match="is it in cm"):
         read_participants(_write(tmp_path, "cm.csv", PEOPLE.replace("1.70", "170")))
-    with pytest.raises(SheetError, match=r"missing columns \['mass_kg'\]"):
-        read_participants(_write(tmp_path, "m.csv", "participant,age_years,sex,height_m,dominant_arm\n"))
+    with pytest.raises(SheetError, match=r"missing columns \['participant'\]"):
+        read_participants(_write(tmp_path, "m.csv", "id,age_years,sex,height_m,dominant_arm\n"))
+
+
+def test_unknown_values_are_empty_or_na_and_optional_columns_may_be_absent(tmp_path):
+    text = "participant,age_years,sex,height_m,mass_kg\nP01,NA,,na,60\nP02,25,m,1.85,\n"
+    people = read_participants(_write(tmp_path, "p.csv", text))
+    assert people["height_m"].isna().tolist() == [True, False] and people["mass_kg"].isna().tolist() == [False, True]
+    assert people["age_years"].isna().tolist() == [True, False] and people["sex"].tolist() == ["", "m"]
+    # Columns the sheet lacks are there, empty: the dominant arm and every override.
+    assert people["dominant_arm"].tolist() == ["", ""] and people["muscles"].tolist() == ["", ""]
+    assert people["hand_load_kg"].isna().all() and people["n_cycles"].isna().all()
+
+
+def test_override_columns_are_typed_and_checked(tmp_path):
+    text = ("participant,muscles,segmentation,events_file,hand_load_kg,n_cycles\n"
+            "P01,biceps; brachioradialis,motion,ev/P01.csv,2.5,8\nP02,,,,,\n")
+    people = read_participants(_write(tmp_path, "p.csv", text))
+    assert people["hand_load_kg"].tolist()[0] == 2.5 and people["n_cycles"].tolist()[0] == 8
+    assert people["n_cycles"].isna().tolist() == [False, True]
+    bad = text.replace("motion,", "video,").replace(",8\n", ",8.5\n").replace("2.5", "-1")
+    with pytest.raises(SheetError) as info:
+        read_participants(_write(tmp_path, "bad.csv", bad))
+    items = str(info.value).split("\n  - ")[1:]
+    assert [i.split(":")[0] for i in items] == ["line 2, column 'hand_load_kg'", "line 2, column 'n_cycles'",
+                                                "line 2, column 'segmentation'"]
+    assert "got 'video'; allowed: one of ['events', 'motion', 'envelope'" in items[2]
+    assert "got 8.5; allowed: an integer >= 1, or empty/NA" in items[1]
 
 
 def test_the_shipped_sheets_are_accepted():
@@ -44,7 +70,8 @@ def test_the_shipped_sheets_are_accepted():
      "line 3, column 'dominant_arm': got 'up'; allowed: one of ['right', 'left', "),
     ("P02,25,m,1.85,80,left", "P02,25,m,1.85,eighty,left",
      "line 3, column 'mass_kg': got 'eighty'; allowed: a number >= 20 and <= 300"),
-    ("P02,25,m,1.85,80,left", "P02,25,m,1.85,,left", "line 3, column 'mass_kg': got ''; allowed: a number"),
+    ("P02,25,m,1.85,80,left", "P02,25,m,1.85,n/a,left",
+     "line 3, column 'mass_kg': got 'n/a'; allowed: a number >= 20 and <= 300, or empty/NA"),
     ("P02,25,m,1.85,80,left", "P 02,25,m,1.85,80,left",
      "line 3, column 'participant': got 'P 02'; allowed: a string matching the pattern ^[A-Za-z0-9_-]+$"),
     ("P01,30,f,1.70,60,right", "P01,-3,f,1.70,60,right", "line 2, column 'age_years': got -3.0; allowed: a number >= 0"),

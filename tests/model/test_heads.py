@@ -5,7 +5,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import yaml
 
 from elbowsim.config import ConfigError, validate_config
 from elbowsim.model.frames import compute_frames
@@ -13,6 +12,7 @@ from elbowsim.model.settings import ModelSettings
 from elbowsim.optimise.criteria import criterion_from_config
 from elbowsim.optimise.problem import Problem
 from elbowsim.optimise.solve import solve
+from tests.model.paper_model import paper_config
 
 REPO = Path(__file__).resolve().parents[2]
 MASS, HEIGHT = 72.0, 1.792
@@ -27,8 +27,7 @@ BICEPS_HEADS = {
 
 @pytest.fixture(scope="module")
 def config():
-    with open(REPO / "config" / "config.yaml") as f:
-        return yaml.safe_load(f)
+    return paper_config()  # heads built over the paper's lumped Pigeon muscles
 
 
 def with_heads(config, heads):

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-import yaml
 
 from elbowsim.model.anthropometrics import scaled_forearm_segment
 from elbowsim.model.frames import FRAME_COLUMNS, compute_frames
@@ -16,6 +15,7 @@ from elbowsim.model.geometry import GeometryTableError, pigeon_mt_length_m
 from elbowsim.model.moment import required_moment_Nm
 from elbowsim.model.settings import ModelConfigError, ModelSettings
 from elbowsim.optimise.problem import Problem
+from tests.model.paper_model import paper_config
 
 REPO = Path(__file__).resolve().parents[2]
 MASS, HEIGHT = 72.0, 1.792
@@ -23,8 +23,7 @@ MASS, HEIGHT = 72.0, 1.792
 
 @pytest.fixture(scope="module")
 def model_section():
-    with open(REPO / "config" / "config.yaml") as f:
-        return yaml.safe_load(f)["model"]
+    return paper_config()["model"]  # these tests pin the paper's Pigeon model
 
 
 @pytest.fixture(scope="module")

@@ -61,8 +61,9 @@ def test_frames_use_the_configured_curve(curve):
 
     with open(Path(__file__).resolve().parents[2] / "config" / "config.yaml") as f:
         model = yaml.safe_load(f)["model"]
-    frames = compute_frames(ModelSettings.from_config(model | {"passive_curve": curve}), 72.0, 1.792)
+    settings = ModelSettings.from_config(model | {"passive_curve": curve})
+    frames = compute_frames(settings, 72.0, 1.792)
     expected = (frames["max_isometric_force_N"] * frames["cos_pennation"]
-                * passive_force_length(frames["fibre_length_norm"].to_numpy(), curve))
+                * passive_force_length(frames["fibre_length_norm"].to_numpy(), curve, settings.millard_passive))
     np.testing.assert_allclose(frames["passive_force_N"], expected, rtol=1e-12, atol=0)
     assert (frames["passive_force_N"] > 0).any() == (curve != "none")

@@ -58,14 +58,12 @@ def test_head_parameters_are_those_of_the_file(evaluated):
             np.testing.assert_allclose(arm, arms[0], atol=1e-4)
 
 
-def test_pigeon_geometry_against_holzbaur(evaluated, request):
-    """The default geometry's deviations from Holzbaur's, as docs/model.md states them."""
-    import yaml
-
-    from tests.opensim.test_parity import REPO
+def test_pigeon_geometry_against_holzbaur(evaluated):
+    """The paper's (Pigeon) geometry's deviations from Holzbaur's, as docs/model.md states them."""
+    from tests.model.paper_model import lumped, paper_config
 
     name, _, table = evaluated
-    muscles = yaml.safe_load((REPO / "config" / "config.yaml").read_text())["model"]["muscles"]
+    muscles = {m: lumped(e) for m, e in paper_config()["model"]["muscles"].items()}
     arm = {h: rows["moment_arm_m"].to_numpy() for h, rows in table.groupby("head")}
     length = {h: rows["mt_length_m"].to_numpy() for h, rows in table.groupby("head")}
 

@@ -164,3 +164,44 @@ def test_plots_share_the_metrics_capacity_threshold_and_fig3_states_a_equals_for
     labels = [t.get_text() for t in fig.legends[0].get_texts()]
     assert labels[0] == "J1: $a^2$ (with $a = F/F_0$)"
 
+
+
+def test_fig5_keeps_a_muscle_without_emg_as_a_predictions_only_panel_that_says_so(acts):
+    # Before: a muscle left out of the channel_map disappeared from Fig. 5 without a word.
+    emg = cohort_summary()
+    fig = plot_prediction_vs_emg(acts, emg[emg["muscle"] != "brachioradialis"])
+    axes = data_axes(fig)
+    assert [ax.get_title() for ax in axes] == ["biceps", "brachioradialis (no EMG)", "triceps"]
+    assert len(axes[1].get_lines()) == 2  # k = 4 and J1 only
+    assert not [c for c in axes[1].collections if isinstance(c, PolyCollection)]
+    k4 = axes[1].get_lines()[0].get_ydata()
+    assert k4 == pytest.approx(0.02 * 5 * 2 * np.sin(np.pi * T / 2) ** 2)  # criterion 5 (k = 4), muscle 2
+    assert_no_overlapping_text(fig)
+
+
+def test_fig5_draws_no_sd_band_and_no_sd_legend_for_one_participant(acts):
+    emg = cohort_summary().assign(n_participants=1, sd=np.nan)
+    fig = plot_prediction_vs_emg(acts, emg)
+    for ax in data_axes(fig):
+        assert not [c for c in ax.collections if isinstance(c, PolyCollection)]
+        assert len(ax.get_lines()) == 3
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert "EMG ± SD" not in labels and labels[0] == "EMG (one participant)"
+
+
+def test_fig5_gives_n_per_muscle_when_coverage_differs(acts):
+    emg = cohort_summary()
+    emg.loc[emg["muscle"] == "triceps", "n_participants"] = 1
+    fig = plot_prediction_vs_emg(acts, emg)
+    axes = data_axes(fig)
+    assert [ax.get_title() for ax in axes] == ["biceps (n = 15)", "brachioradialis (n = 15)", "triceps (n = 1)"]
+    bands = [[c for c in ax.collections if isinstance(c, PolyCollection)] for ax in axes]
+    assert [len(b) for b in bands] == [1, 1, 0]
+    labels = [t.get_text() for t in fig.legends[0].get_texts()]
+    assert labels[:2] == ["EMG ± SD", "EMG mean"]
+
+
+def test_fig5_refuses_a_cohort_summary_without_any_emg_of_the_predicted_muscles(acts):
+    emg = cohort_summary().assign(muscle="brachialis")
+    with pytest.raises(ValueError, match="no EMG for any of the muscles"):
+        plot_prediction_vs_emg(acts, emg)

@@ -1,5 +1,6 @@
 """The methods text is written from the configuration: each value traceable to its key."""
 
+import hashlib
 import re
 from pathlib import Path
 
@@ -114,12 +115,43 @@ def test_repeated_measures_text_follows_the_configured_method():
     assert "MixedLM" in repeated_measures_html("mixedlm", 15) and "Friedman" not in repeated_measures_html("mixedlm", 15)
 
 
-def test_file_checksums_name_files_relative_to_the_root(tmp_path):
-    (tmp_path / "raw").mkdir()
+def test_file_checksums_list_paths_as_given_relative_absolute_or_through_a_symlink(tmp_path):
+    # Before: paths were written relative to the repository, and a raw_dir outside it (or behind a
+    # symlink) died with "... is not in the subpath of ...".
+    repo, elsewhere = tmp_path / "repo", tmp_path / "lab" / "store"
+    (repo / "raw").mkdir(parents=True)
+    elsewhere.mkdir(parents=True)
     for name, text in (("b.csv", "2"), ("a.csv", "1")):
-        (tmp_path / "raw" / name).write_text(text)
-    rows = file_checksums([tmp_path / "raw" / "b.csv", tmp_path / "raw" / "a.csv"], root=tmp_path)
-    assert [r["file"] for r in rows] == ["raw/a.csv", "raw/b.csv"]
-    # sha256 of the one-byte file "1"
-    assert rows[0]["sha256"] == "6b86b273ff34fce19d6b804eff5a3f5747ada4eaa22f1d49c01e52ddb7875b4b"
-    assert file_checksums([tmp_path / "raw" / "a.csv"])[0]["file"] == str(tmp_path / "raw" / "a.csv")
+        (repo / "raw" / name).write_text(text)
+    (elsewhere / "c.csv").write_text("1")
+    (repo / "linked").symlink_to(elsewhere, target_is_directory=True)
+    given = ["raw/b.csv", "raw/a.csv", str(elsewhere / "c.csv"), "linked/c.csv", "../lab/store/c.csv"]
+    rows = file_checksums(given, root=repo)
+    assert [r["file"] for r in rows] == sorted(given)
+    one = hashlib.sha256(b"1").hexdigest()
+    assert one == "6b86b273ff34fce19d6b804eff5a3f5747ada4eaa22f1d49c01e52ddb7875b4b"
+    by_file = {r["file"]: r["sha256"] for r in rows}
+    assert by_file["raw/a.csv"] == by_file["linked/c.csv"] == by_file["../lab/store/c.csv"] == one
+    assert by_file[str(elsewhere / "c.csv")] == one and by_file["raw/b.csv"] == hashlib.sha256(b"2").hexdigest()
+    html = provenance_html({}, rows)
+    assert "linked/c.csv" in html and str(elsewhere / "c.csv") in html and "5 files" in html
+    with pytest.raises(OSError, match="provenance: cannot read input file raw/missing.csv"):
+        file_checksums(["raw/missing.csv"], root=repo)
+
+
+def test_methods_name_the_configured_model_sources():
+    """The methods say where the configured model comes from: the default's Holzbaur table, heads and
+    Millard curves; the paper scenario's Pigeon polynomials, lumped muscles and Vilimek curve."""
+    from elbowsim.config import validate_config
+    from elbowsim.report.content import model_sources
+    from tests.model.paper_model import paper_config
+
+    default = validate_config(yaml.safe_load((ROOT / "config/config.yaml").read_text()))["model"]
+    paper = validate_config(paper_config())["model"]
+    ours, theirs = model_sources(default), model_sources(paper)
+    assert "MoBL-ARMS 4.1" in ours["moment_arms"] and "holzbaur2005-mobl41.csv" in ours["moment_arms"]
+    assert ours["force_length"].startswith("Millard et al. 2013 (OpenSim's ActiveForceLengthCurve) (active)")
+    assert "per head" in ours["muscles"]
+    assert theirs["moment_arms"].startswith("Pigeon, Yahia & Feldman 1996")
+    assert theirs["force_length"] == "Martin & Schovanec 1999 (active), Vilimek 2007 (passive)"
+    assert "lumped" in theirs["muscles"]

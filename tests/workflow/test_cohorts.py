@@ -37,7 +37,7 @@ methods: [global]
 
 
 def test_a_second_cohort_is_a_folder_two_sheets_and_one_config_block(tmp_path):
-    work = copy_repo(tmp_path / "repo")
+    work = copy_repo(tmp_path / "repo", uncertainty="off")
     subprocess.run([ELBOWSIM, "simulate-demo", "--out", "data/raw/mini", "--participants", "P01,P02",
                     "--seed", "11"], cwd=work, check=True, capture_output=True)
     (work / "config" / "mini.yaml").write_text(MINI_BLOCK)
@@ -51,7 +51,7 @@ def test_a_second_cohort_is_a_folder_two_sheets_and_one_config_block(tmp_path):
 
 
 def test_hostile_cohort_is_refused_before_any_job_then_flags_everyone_else(tmp_path):
-    work = copy_repo(tmp_path / "repo")
+    work = copy_repo(tmp_path / "repo", uncertainty="off")
     scenario = ("--configfile", "config/scenarios/hostile.yaml")
     # H05 has no triceps MVC: found from the trials sheet before any job, naming the fix.
     proc = snakemake(work, "-n", *scenario, check=False)

@@ -125,7 +125,9 @@ def test_snakemake_report_holds_every_figure_and_table_with_its_caption(demo_run
             stored = archive.read(f"report/{results[path]['data_uri']}")
             assert stored == (work / path).read_bytes(), f"{path} differs in the report"
     # Every caption file is used (none is left over from a renamed output), and the description is shown.
-    assert {p.stem for p in REPORT_CAPTIONS.glob("*.rst")} == set(expected.values()) | {"workflow"}
+    # fig_opensim_reference is drawn only with a reference model (tests/opensim/test_reference_scenario.py).
+    assert {p.stem for p in REPORT_CAPTIONS.glob("*.rst")} == set(expected.values()) | {"workflow",
+                                                                                        "fig_opensim_reference"}
     description = caption_text(publish_parts((REPORT_CAPTIONS / "workflow.rst").read_text(),
                                              writer="html")["body"])
     assert description.split(".")[0] in page

@@ -1,8 +1,10 @@
 # Sheets, wildcard constraints and input functions. No rules here.
 from pathlib import Path
 
+from elbowsim.io.participants import events_path, participant_overrides
 from elbowsim.io.sheets import SheetError, read_participants, read_trials
 from elbowsim.preflight import PreflightError, preflight
+from elbowsim.preflight import own_model_participants as own_model_participants_of
 
 
 wildcard_constraints:
@@ -18,20 +20,26 @@ def cohort_config(cohort):
     return config["cohorts"][cohort]
 
 
-def _load_sheets():
-    sheets = {}
-    for name in config["cohorts"]:
-        c = cohort_config(name)
-        try:
-            people = read_participants(Path(c["participants"]))
-            trials = read_trials(Path(c["trials"]), Path(c["raw_dir"]), people)
-        except SheetError as error:
-            raise WorkflowError(f"cohort {name!r}: {error}") from None
-        sheets[name] = (people, trials)
-    return sheets
+def _read_sheets(name):
+    c = cohort_config(name)
+    try:
+        people = read_participants(Path(c["participants"]))
+        trials = read_trials(Path(c["trials"]), Path(c["raw_dir"]), people)
+    except SheetError as error:
+        raise WorkflowError(f"cohort {name!r}: {error}") from None
+    return people, trials
 
 
-SHEETS = _load_sheets()
+class CohortSheets(dict):
+    """The sheets of the cohorts being run, read at start; another cohort's only if one of its files is
+    asked for (its sheets cannot block this run)."""
+
+    def __missing__(self, name):
+        self[name] = _read_sheets(name)
+        return self[name]
+
+
+SHEETS = CohortSheets({name: _read_sheets(name) for name in cohort_names()})
 
 # Pre-flight: what would fail a job (units, MVC and task trials, events, channels in the exports'
 # headers) is refused here, before the DAG is built. Jobs that re-read the Snakefile skip it.
@@ -53,9 +61,66 @@ def participant_trials(cohort, participant):
 
 
 def participant_raw_files(wildcards):
-    c = cohort_config(wildcards.cohort)
-    rows = participant_trials(wildcards.cohort, wildcards.participant)
+    return raw_files_of(wildcards.cohort, wildcards.participant)
+
+
+def raw_files_of(cohort, participant):
+    c = cohort_config(cohort)
+    rows = participant_trials(cohort, participant)
     return sorted(str(Path(c["raw_dir"]) / f) for f in rows["file"])
+
+
+def participant_setup(cohort, participant):
+    """The participant's overrides from the participants sheet (muscles, segmentation, events, load, cycles)."""
+    return participant_overrides(SHEETS[cohort][0], participant)
+
+
+def participant_events_input(wildcards):
+    return events_files_of(wildcards.cohort, wildcards.participant)
+
+
+def events_files_of(cohort, participant):
+    """The events file a participant's task trial is cut with, when its segmentation is 'events'."""
+    c = cohort_config(cohort)
+    own = participant_setup(cohort, participant)
+    if (own.segmentation or c["segmentation"]) != "events":
+        return []
+    if own.events_file:
+        return [str(events_path(own.events_file, Path(c["raw_dir"])))]
+    return [c["events_file"]]
+
+
+def own_model_participants(cohort):
+    """Participants modelled on their own: all with scaling per_participant, else those with their own hand load."""
+    people = SHEETS[cohort][0]
+    own = set(own_model_participants_of(config["model"], people))
+    return [p for p in participants(cohort) if p in own]
+
+
+def cohort_model_params(wildcards):
+    """What the cohort's model needs beyond model: the anthropometrics fallback (no own hand load)."""
+    c = cohort_config(wildcards.cohort)
+    return {
+        "hand_load_kg": None,
+        "fallback": c["anthropometrics_fallback"],
+        "fallback_key": f"cohorts.{wildcards.cohort}.anthropometrics_fallback",
+    }
+
+
+def participant_model_params(wildcards):
+    """What a participant's own model needs beyond model: its hand load and the cohort's fallback."""
+    own = participant_setup(wildcards.cohort, wildcards.participant)
+    return cohort_model_params(wildcards) | {"hand_load_kg": own.hand_load_kg}
+
+
+def emg_batches():
+    """(cohort, participants) of each EMG job when participants_per_emg_job > 1: consecutive participants of
+    a cohort being run, in the sheet's order, the last batch of a cohort possibly smaller."""
+    size = config["participants_per_emg_job"]
+    for cohort in cohort_names():
+        people = participants(cohort)
+        for start in range(0, len(people), size):
+            yield cohort, people[start : start + size]
 
 
 def per_participant(pattern):
@@ -84,18 +149,25 @@ def per_participant_model():
 
 
 def participant_activation_inputs(wildcards):
-    """Per-participant model predictions, when the model is scaled per participant."""
-    if not per_participant_model():
-        return []
+    """Per-participant model predictions: every participant's with scaling per_participant, else those of
+    the participants with their own hand load (in the order of own_model_participants)."""
     return expand(
         "results/{cohort}/optimisation/participants/{participant}/activations.csv",
         cohort=wildcards.cohort,
-        participant=participants(wildcards.cohort),
+        participant=own_model_participants(wildcards.cohort),
     )
 
 
 def emg_params(wildcards):
     return {"emg": config["emg"], "cohort": cohort_config(wildcards.cohort)}
+
+
+def emg_tables_params(wildcards):
+    return emg_params(wildcards) | {
+        "active_muscles": config["model"]["active_muscles"],
+        "fallback_key": f"cohorts.{wildcards.cohort}.anthropometrics_fallback",
+        "own_models": own_model_participants(wildcards.cohort),
+    }
 
 
 FIGURES = [
@@ -107,6 +179,9 @@ FIGURES = [
     "figS3_emg_quality",
     "figS4_metrics_heatmap",
 ] + (["figS5_solver_comparison"] if "slsqp" in config["methods"] else [])
+# The section "The model against OpenSim" draws its figure only with a reference model.
+if config["comparison"]["opensim_reference"]["file"]:
+    FIGURES.append("fig_opensim_reference")
 
 
 def report_inputs(wildcards):
@@ -128,7 +203,20 @@ def report_inputs(wildcards):
         "solver_comparison": f"{r}/comparison/solver_comparison.csv",
         "claims": f"{r}/comparison/claims.csv",
         "claims_by_solver": f"{r}/comparison/claims_by_solver.csv",
+        **opensim_reference_input(wildcards.cohort),
+        **uncertainty.report_inputs(config, wildcards.cohort),
     } | ground_truth_input(wildcards.cohort)
+
+
+def opensim_reference_input(cohort):
+    """The run's model against the reference OpenSim model, when comparison.opensim_reference names one."""
+    if not config["comparison"]["opensim_reference"]["file"]:
+        return {}
+    r = f"results/{cohort}/model/opensim_reference"
+    return {
+        "opensim_reference_geometry": f"{r}_geometry.csv",
+        "opensim_reference_activations": f"{r}_activations.csv",
+    }
 
 
 def ground_truth_input(cohort):
@@ -144,6 +232,9 @@ def all_targets():
         targets += [
             f"results/{cohort}/emg/summary.csv",
             f"results/{cohort}/emg/qc.csv",
+            f"results/{cohort}/emg/muscle_coverage.csv",
+            f"results/{cohort}/emg/segmentation.csv",
+            f"results/{cohort}/emg/anthropometrics.csv",
             f"results/{cohort}/model/frames.csv",
             f"results/{cohort}/optimisation/activations.csv",
             f"results/{cohort}/comparison/metrics.csv",

@@ -31,8 +31,11 @@ rule compare:
         runtime=10,
         cpus_per_task=1,
     params:
-        comparison=config.get("comparison", {}),
+        # Without the reference model's keys: it feeds the report only, so setting it reruns no comparison.
+        comparison={k: v for k, v in config["comparison"].items() if k != "opensim_reference"},
         delay_s=lambda wc: cohort_config(wc.cohort)["emg_delay_s"],
-        participants=lambda wc: participants(wc.cohort) if per_participant_model() else [],
+        # In the order of participant_activation_inputs.
+        participants=lambda wc: own_model_participants(wc.cohort),
+        every_participant_own=lambda wc: per_participant_model(),
     script:
         "../../scripts/compare.py"

@@ -40,11 +40,13 @@ rule model_frames:
     params:
         model=config["model"],
         participant=None,
+        own=cohort_model_params,
     script:
         "../../scripts/model_frames.py"
 
 
-# With model.anthropometrics.scaling: per_participant, one model per participant as well.
+# With model.anthropometrics.scaling: per_participant, one model per participant as well; otherwise for
+# each participant with its own hand_load_kg in the participants sheet (own_model_participants).
 rule model_frames_participant:
     input:
         participants=lambda wc: cohort_config(wc.cohort)["participants"],
@@ -66,5 +68,31 @@ rule model_frames_participant:
     params:
         model=config["model"],
         participant=lambda wc: wc.participant,
+        own=participant_model_params,
     script:
         "../../scripts/model_frames.py"
+
+
+# The run's model against a reference OpenSim model (comparison.opensim_reference), once per cohort:
+# geometry and J1 activations every 10 deg, on the same task (the run's required moment).
+rule model_reference:
+    input:
+        # Without a file the job says how to set one (only a direct request for these outputs gets here).
+        osim=lambda wc: config["comparison"]["opensim_reference"]["file"] or [],
+        frames="results/{cohort}/model/frames.csv",
+    output:
+        geometry="results/{cohort}/model/opensim_reference_geometry.csv",
+        activations="results/{cohort}/model/opensim_reference_activations.csv",
+    log:
+        "logs/{cohort}/model/opensim_reference.log",
+    benchmark:
+        "results/{cohort}/benchmarks/model_reference.tsv"
+    resources:
+        mem_mb=1000,
+        runtime=5,
+        cpus_per_task=1,
+    params:
+        model=config["model"],
+        reference=config["comparison"]["opensim_reference"],
+    script:
+        "../../scripts/model_reference.py"

@@ -1,5 +1,7 @@
 # The report: a papermill-executed notebook (figures + tables), rendered to HTML without code.
 
+from elbowsim.report.inputs import provenance_paths
+
 
 # Rendering and aggregation only: on a cluster they run on the submitting host, not as jobs.
 localrules:
@@ -10,6 +12,10 @@ localrules:
 rule report_notebook:
     input:
         unpack(report_inputs),
+        # The EMG stage's tables the report prints: coverage, assumed anthropometrics, periods.
+        muscle_coverage_table="results/{cohort}/emg/muscle_coverage.csv",
+        anthropometrics_table="results/{cohort}/emg/anthropometrics.csv",
+        segmentation_table="results/{cohort}/emg/segmentation.csv",
     output:
         notebook="results/{cohort}/report/report.ipynb",
         figures=[
@@ -35,9 +41,7 @@ rule report_notebook:
         figures=config.get("figures", {}),
         kernel=config["report"]["kernel"],
         timeout_s=config["report"]["execution_timeout_s"],
-        raw_files=lambda wc: sorted(
-            str(Path(cohort_config(wc.cohort)["raw_dir"]) / f) for f in SHEETS[wc.cohort][1]["file"]
-        ),
+        raw_files=lambda wc: provenance_paths(cohort_config(wc.cohort), *SHEETS[wc.cohort]),
         figure_dir=lambda wc: f"results/{wc.cohort}/figures",
     script:
         "../../scripts/run_notebook.py"

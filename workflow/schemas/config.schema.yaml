@@ -19,7 +19,7 @@ $defs:
     type: object
     additionalProperties: false
     # A muscle gives its fibre parameters itself or under heads.
-    if: {not: {required: [heads]}}
+    if: {not: {required: [heads], properties: {heads: {type: object}}}}
     then: {required: [max_isometric_force_N, optimal_fibre_length_m, tendon_slack_length_m, pennation_deg]}
     properties:
       max_isometric_force_N: {type: number, exclusiveMinimum: 0, description: "maximal isometric force F0 (N)"}
@@ -34,11 +34,11 @@ $defs:
         maxItems: 6
         description: "Pigeon et al. 1996 polynomial c0..c5 of the moment arm (mm; theta in degrees); pigeon geometry"
       heads:
-        type: object
+        type: [object, "null"]
         minProperties: 1
         propertyNames: {pattern: "^[A-Za-z0-9_]+$"}
         additionalProperties: {$ref: "#/$defs/head"}
-        description: "the muscle's heads, each with its own fibre parameters; they share the muscle's moment arm"
+        description: "the muscle's heads, each with its own fibre parameters; they share the muscle's moment arm (null: one lumped head, e.g. in a scenario over a default with heads)"
   head:
     type: object
     additionalProperties: false
@@ -56,6 +56,11 @@ properties:
     items: {type: string}
     default: []
     description: cohorts the default target builds; empty means every cohort in `cohorts`
+  participants_per_emg_job:
+    type: integer
+    minimum: 1
+    default: 1
+    description: participants whose EMG stage runs in one job (one process); 1 is one job per participant, more suits a cluster (docs/cluster.md)
   cohorts:
     type: object
     minProperties: 1
@@ -92,6 +97,14 @@ properties:
         mvc_method: {type: string, enum: [peak, plateau], default: plateau}
         mvc_plateau_s: {type: number, exclusiveMinimum: 0, default: 1.0, description: plateau length (s)}
         emg_delay_s: {type: number, minimum: 0, maximum: 0.3, default: 0.05, description: electromechanical delay (s)}
+        anthropometrics_fallback:
+          type: object
+          additionalProperties: false
+          default: {}
+          description: "what a model uses for an empty/NA height_m or mass_kg in the participants sheet"
+          properties:
+            height_m: {type: [number, string, "null"], minimum: 1.0, maximum: 2.5, pattern: "^cohort_mean$", default: null, description: "null (refuse), cohort_mean (mean of the measured participants) or a height in m"}
+            mass_kg: {type: [number, string, "null"], minimum: 20, maximum: 300, pattern: "^cohort_mean$", default: null, description: "null (refuse), cohort_mean (mean of the measured participants) or a mass in kg"}
       allOf:
         - if: {required: [segmentation], properties: {segmentation: {const: motion}}}
           then:
@@ -131,6 +144,15 @@ properties:
       rms_edge: {type: string, enum: [shortened, nan, reflect], default: shortened}
       n_cycles: {type: integer, minimum: 1, default: 10}
       cycle_period_s: {type: number, exclusiveMinimum: 0, default: 2.0, description: "period of one task repetition (s); model.motion.duration_s must equal it"}
+      period:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "the pace of the task trials for segmentation 'motion' and 'envelope' (docs/emg.md)"
+        properties:
+          estimate: {type: boolean, default: true, description: "estimate each task trial's cycle period from the data; false: use emg.cycle_period_s"}
+          search_fraction: {type: number, exclusiveMinimum: 0, maximum: 0.4, default: 0.3, description: "the period is searched within this fraction of emg.cycle_period_s either side"}
+          min_periodicity: {type: number, minimum: 0, maximum: 1, default: 0.3, description: "a task trial whose periodicity score is below this has no repeating pattern and is refused"}
       quality:
         type: object
         additionalProperties: false
@@ -158,7 +180,34 @@ properties:
       gravity_m_s2: {type: number, exclusiveMinimum: 0, default: 9.81}
       dynamics: {type: string, enum: [quasi_static, inverse_dynamics], default: quasi_static}
       activation: {type: string, enum: [shared, per_head], default: shared, description: "shared: a muscle's heads share one activation; per_head: each head is an unknown of its own"}
-      passive_curve: {type: string, enum: [vilimek, thelen, millard, none], default: vilimek, description: "passive fibre force-length curve"}
+      passive_curve: {type: string, enum: [vilimek, thelen, millard, none], default: millard, description: "passive fibre force-length curve (vilimek: the paper's)"}
+      active_curve: {type: string, enum: [millard, martin_schovanec], default: millard, description: "active fibre force-length curve (martin_schovanec: the paper's parabola)"}
+      millard:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "parameters of the Millard curves (OpenSim's ActiveForceLengthCurve and FiberForceLengthCurve); defaults: the MoBL-ARMS 4.1 model's"
+        properties:
+          active:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              min_length: {type: number, exclusiveMinimum: 0, default: 0.4327, description: "normalised fibre length below which fLa is at its minimum"}
+              transition_length: {type: number, exclusiveMinimum: 0, default: 0.728, description: "start of the shallow ascending plateau"}
+              max_length: {type: number, exclusiveMinimum: 1, default: 1.595, description: "normalised fibre length above which fLa is at its minimum"}
+              shallow_slope: {type: number, minimum: 0, default: 0.4613, description: "slope of the shallow ascending plateau"}
+              minimum: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.0, description: "fLa outside [min_length, max_length]"}
+          passive:
+            type: object
+            additionalProperties: false
+            default: {}
+            properties:
+              strain_at_zero_force: {type: number, default: 0.0, description: "fibre strain l - 1 where passive force starts"}
+              strain_at_one_norm_force: {type: number, exclusiveMinimum: 0, default: 0.6405, description: "fibre strain at a passive force of one F0"}
+              stiffness_at_low_force: {type: number, exclusiveMinimum: 0, default: 0.0751, description: "slope of the foot (F0 per unit strain)"}
+              stiffness_at_one_norm_force: {type: [number, "null"], exclusiveMinimum: 0, default: 6.3163, description: "slope at one F0; null: 2/(strain_at_one_norm_force - strain_at_zero_force)"}
+              curviness: {type: number, minimum: 0, maximum: 1, default: 0.6658, description: "Bezier curviness of both corners"}
       muscle_curves: {type: string, enum: [project, opensim], default: project, description: "project: the Hill curves of docs/model.md; opensim: the fibre forces the OpenSim model computes (needs geometry.source opensim)"}
       body: {type: string, enum: [anthropometrics, opensim], default: anthropometrics, description: "segment of the joint moment: the scaled forearm, or the OpenSim model's own segments (needs geometry.source opensim)"}
       opensim:
@@ -190,8 +239,8 @@ properties:
         additionalProperties: false
         default: {}
         properties:
-          source: {type: string, enum: [pigeon, table, opensim], default: pigeon}
-          table: {type: [string, "null"], default: null, description: "CSV with angle_deg, muscle, moment_arm_m, mt_length_m"}
+          source: {type: string, enum: [table, pigeon, opensim], default: table, description: "table: a CSV (default: the bundled Holzbaur geometry); pigeon: the paper's polynomials; opensim: an OpenSim model"}
+          table: {type: [string, "null"], default: resources/geometry/holzbaur2005-mobl41.csv, description: "CSV with angle_deg, muscle, moment_arm_m, mt_length_m (relative to the working directory)"}
           table_tolerance_m: {type: number, exclusiveMinimum: 0, default: 0.002, description: allowed mismatch between the table's lengths and the integral of its moment arms}
         allOf:
           - if: {required: [source], properties: {source: {const: table}}}
@@ -224,17 +273,16 @@ properties:
         minProperties: 1
         additionalProperties: {$ref: "#/$defs/muscle"}
     allOf:
-      # Pigeon is the default source, so the rule applies unless geometry.source is 'table'.
-      - if: {properties: {geometry: {properties: {source: {const: pigeon}}}}}
+      - if: {required: [geometry], properties: {geometry: {required: [source], properties: {source: {const: pigeon}}}}}
         then:
           properties:
             muscles:
               additionalProperties:
                 required: [pigeon_coefficients]
-                description: "required when model.geometry.source is 'pigeon' (the default)"
+                description: "required when model.geometry.source is 'pigeon'"
                 # A muscle with heads may give L_mt(0) per head instead.
-                if: {not: {required: [heads]}}
-                then: {required: [mt_length_at_0_m], description: "required when model.geometry.source is 'pigeon' (the default)"}
+                if: {not: {required: [heads], properties: {heads: {type: object}}}}
+                then: {required: [mt_length_at_0_m], description: "required when model.geometry.source is 'pigeon'"}
                 properties:
                   mt_length_at_0_m: {$ref: "#/$defs/muscle/properties/mt_length_at_0_m"}
                   pigeon_coefficients: {$ref: "#/$defs/muscle/properties/pigeon_coefficients"}
@@ -305,6 +353,17 @@ properties:
       alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05, description: significance level}
       method: {type: string, enum: [global, cvxpy, slsqp], default: global, description: "the solver whose predictions are compared with EMG"}
       min_capacity_fraction: {type: number, minimum: 0, exclusiveMaximum: 1, default: 0.05, description: "a muscle's predicted activation is undetermined (left out of metrics and claims, shaded in the figures) where its active capacity is below this fraction of F0"}
+      opensim_reference:
+        type: object
+        additionalProperties: false
+        default: {}
+        description: "a reference OpenSim model the run's model is compared with in the report (geometry and J1 activations every 10 deg)"
+        properties:
+          file: {type: [string, "null"], default: null, description: "the reference .osim model (relative to the repository); null: no comparison"}
+          coordinate: {type: string, minLength: 1, default: elbow_flexion, description: "the model's coordinate the motion drives"}
+          posture_deg: {type: object, default: {}, additionalProperties: {type: number}, description: "the fixed value (deg) of every other coordinate; 0 when not given"}
+          heads: {type: object, default: {}, additionalProperties: {type: array, items: {type: string}, minItems: 1, uniqueItems: true}, description: "project muscle -> the OpenSim muscles that are its heads (every active muscle)"}
+          remove_force_types: {type: array, items: {type: string}, default: [CoordinateLimitForce], description: "OpenSim force classes removed from the model"}
       claims:
         type: object
         additionalProperties: false
@@ -319,6 +378,133 @@ properties:
             description: the cycle's mid-range (s) for claims C2 and C4
           little_threshold: {type: number, exclusiveMinimum: 0, default: 0.05, description: "C1: J1 and J2 differ little when the largest activation difference is below this"}
           silent_threshold: {type: number, exclusiveMinimum: 0, default: 0.01, description: "C3: a muscle is silent when its peak activation is below this"}
+  uncertainty:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: "parameter uncertainty and sensitivity (docs/uncertainty.md)"
+    properties:
+      enabled: {type: boolean, default: true, description: "run the uncertainty rules and the report's section"}
+      seed: {type: integer, minimum: 0, default: 15, description: "seed of the scrambled Sobol' designs"}
+      n_draws: {type: integer, minimum: 2, default: 64, description: "propagation draws (quantiles, metrics, claims)"}
+      chunk_size: {type: integer, minimum: 1, default: 32, description: "draws per Snakemake job"}
+      parameters:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          max_isometric_force:
+            type: object
+            additionalProperties: false
+            default: {}
+            description: "factor on each head's F0 (docs/uncertainty.md)"
+            properties:
+              distribution: {type: string, enum: [normal, lognormal, uniform, fixed], default: lognormal}
+              sd: {type: number, exclusiveMinimum: 0, default: 0.25}
+              lower: {type: [number, "null"], exclusiveMinimum: 0, default: 0.5}
+              upper: {type: [number, "null"], exclusiveMinimum: 0, default: 2.0}
+          optimal_fibre_length:
+            type: object
+            additionalProperties: false
+            default: {}
+            description: "factor on each head's optimal fibre length L0 (docs/uncertainty.md)"
+            properties:
+              distribution: {type: string, enum: [normal, lognormal, uniform, fixed], default: normal}
+              sd: {type: number, exclusiveMinimum: 0, default: 0.1}
+              lower: {type: [number, "null"], exclusiveMinimum: 0, default: 0.7}
+              upper: {type: [number, "null"], exclusiveMinimum: 0, default: 1.3}
+          tendon_slack_length:
+            type: object
+            additionalProperties: false
+            default: {}
+            description: "factor on each head's tendon slack length (docs/uncertainty.md)"
+            properties:
+              distribution: {type: string, enum: [normal, lognormal, uniform, fixed], default: normal}
+              sd: {type: number, exclusiveMinimum: 0, default: 0.03}
+              lower: {type: [number, "null"], exclusiveMinimum: 0, default: 0.91}
+              upper: {type: [number, "null"], exclusiveMinimum: 0, default: 1.09}
+          moment_arm_scale:
+            type: object
+            additionalProperties: false
+            default: {}
+            description: "factor on each muscle's moment arms (and the length change from 0 deg with them) (docs/uncertainty.md)"
+            properties:
+              distribution: {type: string, enum: [normal, lognormal, uniform, fixed], default: normal}
+              sd: {type: number, exclusiveMinimum: 0, default: 0.1}
+              lower: {type: [number, "null"], exclusiveMinimum: 0, default: 0.7}
+              upper: {type: [number, "null"], exclusiveMinimum: 0, default: 1.3}
+          mass_fraction:
+            type: object
+            additionalProperties: false
+            default: {}
+            description: "factor on the forearm+hand mass fraction (docs/uncertainty.md)"
+            properties:
+              distribution: {type: string, enum: [normal, lognormal, uniform, fixed], default: normal}
+              sd: {type: number, exclusiveMinimum: 0, default: 0.1}
+              lower: {type: [number, "null"], exclusiveMinimum: 0, default: 0.7}
+              upper: {type: [number, "null"], exclusiveMinimum: 0, default: 1.3}
+          forearm_length_fraction:
+            type: object
+            additionalProperties: false
+            default: {}
+            description: "factor on the forearm length fraction (docs/uncertainty.md)"
+            properties:
+              distribution: {type: string, enum: [normal, lognormal, uniform, fixed], default: normal}
+              sd: {type: number, exclusiveMinimum: 0, default: 0.05}
+              lower: {type: [number, "null"], exclusiveMinimum: 0, default: 0.85}
+              upper: {type: [number, "null"], exclusiveMinimum: 0, default: 1.15}
+          com_fraction:
+            type: object
+            additionalProperties: false
+            default: {}
+            description: "factor on the centre-of-mass fraction (docs/uncertainty.md)"
+            properties:
+              distribution: {type: string, enum: [normal, lognormal, uniform, fixed], default: normal}
+              sd: {type: number, exclusiveMinimum: 0, default: 0.05}
+              lower: {type: [number, "null"], exclusiveMinimum: 0, default: 0.85}
+              upper: {type: [number, "null"], exclusiveMinimum: 0, default: 1.15}
+          gyration_fraction:
+            type: object
+            additionalProperties: false
+            default: {}
+            description: "factor on the radius-of-gyration fraction (docs/uncertainty.md)"
+            properties:
+              distribution: {type: string, enum: [normal, lognormal, uniform, fixed], default: normal}
+              sd: {type: number, exclusiveMinimum: 0, default: 0.05}
+              lower: {type: [number, "null"], exclusiveMinimum: 0, default: 0.85}
+              upper: {type: [number, "null"], exclusiveMinimum: 0, default: 1.15}
+      overrides:
+        type: object
+        default: {}
+        description: "<head or muscle> -> <kind> -> its own distribution"
+        additionalProperties:
+          type: object
+          additionalProperties:
+            type: object
+            additionalProperties: false
+            required: [distribution]
+            properties:
+              distribution: {type: string, enum: [normal, lognormal, uniform, fixed]}
+              sd: {type: number, exclusiveMinimum: 0}
+              lower: {type: [number, "null"], exclusiveMinimum: 0}
+              upper: {type: [number, "null"], exclusiveMinimum: 0}
+      sobol:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          enabled: {type: boolean, default: true}
+          base_samples: {type: integer, minimum: 2, default: 16, description: "N of the Saltelli design (N x (groups + 2) draws)"}
+          groups: {type: string, enum: [kind, muscle, none], default: kind}
+          resamples: {type: integer, minimum: 10, default: 200, description: "bootstrap resamples of the confidence intervals"}
+          confidence_level: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.95}
+      spm:
+        type: object
+        additionalProperties: false
+        default: {}
+        properties:
+          enabled: {type: boolean, default: true, description: "SPM over the cycle (needs the spm extra)"}
+          alpha: {type: number, exclusiveMinimum: 0, exclusiveMaximum: 1, default: 0.05}
   figures:
     type: object
     additionalProperties: false

@@ -93,27 +93,56 @@ def _require_muscles(table: pd.DataFrame, names: Iterable[str], claim: str) -> N
         raise ValueError(f"claim {claim} needs muscles {missing}; add them to model.active_muscles")
 
 
-# What each claim needs: criteria in the activations table and muscles in the predictions and the EMG.
+# What each claim needs: criteria in the activations table, muscles in the predictions (C2, C3 are about
+# the model alone) and muscles with EMG (C4 compares the model with the EMG of all three).
 CLAIM_CRITERIA = {"C1": (J1, *(hill_criterion(k) for k in KS)), "C2": tuple(hill_criterion(k) for k in KS),
                   "C3": tuple(hill_criterion(k) for k in KS), "C4": (hill_criterion(4),)}
 CLAIM_MUSCLES = {"C1": (), "C2": ("biceps", "brachioradialis"), "C3": ("biceps", "brachioradialis"),
                  "C4": ("biceps", "brachioradialis", "triceps")}
+CLAIM_EMG_MUSCLES = {"C1": (), "C2": (), "C3": (), "C4": ("biceps", "brachioradialis", "triceps")}
+
+
+def muscles_with_emg(cohort_summary: pd.DataFrame, metrics: pd.DataFrame | None = None,
+                     method: str | None = None) -> list[str]:
+    """Muscles with a cohort-mean EMG curve (a finite ``mean`` somewhere) and, given ``metrics`` with
+    cohort rows (of ``method``), a metric row: the muscles a comparison with EMG can use."""
+    have = dict.fromkeys(cohort_summary.loc[cohort_summary["mean"].notna(), "muscle"].astype(str))
+    if metrics is not None:
+        rows = metrics[metrics["level"] == "cohort"]
+        if method is not None and "method" in rows.columns:
+            rows = rows[rows["method"] == method]
+        if len(rows):  # no rows at all is a caller's error, reported where the metrics are used
+            have = {m: None for m in have if m in set(rows["muscle"].astype(str))}
+    return list(have)
+
+
+def emg_participant_counts(cohort_summary: pd.DataFrame) -> dict[str, int]:
+    """Per muscle with EMG: the largest number of participants in its cohort mean (``n_participants``)."""
+    if "n_participants" not in cohort_summary.columns:
+        return {}
+    rows = cohort_summary[cohort_summary["mean"].notna()]
+    return {str(m): int(n) for m, n in rows.groupby("muscle", sort=False)["n_participants"].max().items()}
 
 
 def _why_not_testable(claim: str, activations: pd.DataFrame, cohort_summary: pd.DataFrame, method: str,
-                      muscles: Iterable[str]) -> str:
-    """Why a claim cannot be tested here ("" when it can): a criterion that is not configured, or a
-    muscle that is not modelled or has no EMG."""
+                      muscles: Iterable[str], metrics: pd.DataFrame | None = None) -> str:
+    """Why a claim cannot be tested here ("" when it can): a criterion that is not configured, a muscle
+    that is not modelled, or a muscle the claim compares with EMG that has none ("no triceps EMG")."""
     criteria = _missing_criteria(activations, method, CLAIM_CRITERIA[claim])
     if criteria:
         return (f"not testable: criteria {criteria} are not configured (method {method!r}); add them to the "
                 "criteria list in config/config.yaml")
     predicted = set(activations["muscle"])
-    with_emg = set(cohort_summary.loc[cohort_summary["mean"].notna(), "muscle"])
-    absent = [m for m in (*CLAIM_MUSCLES[claim], *muscles) if m not in predicted or m not in with_emg]
-    if absent:
-        return (f"not testable: muscles {sorted(set(absent))} are not modelled or have no usable EMG "
-                "(model.active_muscles, the cohort's channel_map, the QC table)")
+    needed = list(dict.fromkeys((*CLAIM_MUSCLES[claim], *muscles)))
+    not_modelled = [m for m in needed if m not in predicted]
+    if not_modelled:
+        return (f"not testable: {' and '.join(not_modelled)} not modelled; add "
+                f"{'it' if len(not_modelled) == 1 else 'them'} to model.active_muscles")
+    with_emg = set(muscles_with_emg(cohort_summary, metrics, method))
+    no_emg = [m for m in CLAIM_EMG_MUSCLES[claim] if m not in with_emg]
+    if no_emg:
+        return (f"not testable: no {' and no '.join(no_emg)} EMG (not in the cohort's channel_map, not recorded "
+                "for any participant, or left out by quality control; see muscle_coverage.csv and the QC table)")
     return ""
 
 
@@ -251,8 +280,13 @@ def _claim_c4(pred: Mapping[str, pd.DataFrame], cohort_summary: pd.DataFrame, me
             f"{hi:g} s (lowest for k = 4 among all criteria?); full-cycle cohort RMSE per muscle at k = 4 "
             "(largest for triceps?)",
             "value": "mid-range RMSE " + ", ".join(f"{_short(c)} {v:.4f}" for c, v in mid.items())
-            + "; k4 RMSE " + ", ".join(f"{m} {v:.4f}" for m, v in rmse_k4.items()),
+            + "; k4 RMSE " + ", ".join(f"{m} {v:.4f}" for m, v in rmse_k4.items()) + _emg_counts_text(cohort_summary),
             "holds": bool(holds4)}
+
+
+def _emg_counts_text(cohort_summary: pd.DataFrame) -> str:
+    counts = emg_participant_counts(cohort_summary)
+    return ("; EMG of " + ", ".join(f"{m} n = {n}" for m, n in counts.items())) if counts else ""
 
 
 def _check_claim_inputs(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metrics: pd.DataFrame,
@@ -296,8 +330,8 @@ def paper_claims(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metric
     silent_threshold = check_positive(silent_threshold, "silent_threshold")
     min_capacity_fraction = check_capacity_fraction(min_capacity_fraction)
     det = {"min_capacity_fraction": min_capacity_fraction, "frames": frames}
-    why = {c: _why_not_testable(c, activations, cohort_summary, method, sharing_muscles if c == "C2" else ())
-           for c in CLAIM_STATEMENTS}
+    why = {c: _why_not_testable(c, activations, cohort_summary, method, sharing_muscles if c == "C2" else (),
+                                metrics) for c in CLAIM_STATEMENTS}
     pred = {c: predicted_activation_table(activations, method=method, criterion=c, **det)
             for c in dict.fromkeys([J1, *(hill_criterion(k) for k in KS)])
             if not _missing_criteria(activations, method, [c])}

@@ -227,15 +227,19 @@ def comparison_metrics(activations: pd.DataFrame, summary: pd.DataFrame | None, 
                        *, method: str = "global", delay_s: float, lag_search_s: float,
                        onset_threshold: float,
                        participant_activations: Mapping[str, pd.DataFrame] | None = None,
+                       every_participant_own: bool = True,
                        min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
                        frames: pd.DataFrame | None = None) -> pd.DataFrame:
     """Metrics of every criterion x muscle on the cohort mean EMG and on each participant's mean EMG.
 
     Columns: ``level`` (cohort | participant), ``participant`` ("all" for the cohort), ``muscle``,
     ``criterion``, ``method`` and every key of :func:`compare_curves`. Muscles compared are those present
-    in both the activations and the EMG; ``summary=None`` gives the cohort rows only.
-    ``participant_activations`` (per-participant model scaling): each participant's EMG is compared with
-    the predictions of the model scaled to that participant instead of the cohort-mean model.
+    in both the activations and the EMG (per participant: those with a finite EMG curve, so a muscle not
+    recorded for a participant has no rows for them); ``summary=None`` gives the cohort rows only.
+    ``participant_activations``: each listed participant's EMG is compared with the predictions of the
+    model made for that participant (scaled to them, or with their own hand load) instead of the
+    cohort-mean model. With ``every_participant_own`` (per-participant scaling) every participant with
+    EMG must be listed; otherwise the others are compared with the cohort-mean model.
     Undetermined rows (``zero_capacity`` or active capacity < ``min_capacity_fraction`` * F0; capacity
     from ``frames`` for the cohort model, else recovered from each activations table) are left out.
     """
@@ -250,7 +254,8 @@ def comparison_metrics(activations: pd.DataFrame, summary: pd.DataFrame | None, 
                          f"{sorted(activations['method'].unique())}")
     emg_sets = _emg_sets(cohort_summary, summary)
     own = dict(participant_activations or {})
-    missing = sorted({pid for level, pid, _ in emg_sets if level == "participant"} - set(own)) if own else []
+    missing = (sorted({pid for level, pid, _ in emg_sets if level == "participant"} - set(own))
+               if own and every_participant_own else [])
     if missing:
         raise ValueError(f"per-participant activations are missing for participants {missing}")
     curve_options = {"delay_s": delay_s, "lag_search_s": lag_search_s, "onset_threshold": onset_threshold}
@@ -261,11 +266,12 @@ def comparison_metrics(activations: pd.DataFrame, summary: pd.DataFrame | None, 
         for level, pid, emg in emg_sets:
             pred = (predicted_activation_table(own[pid], method=method, criterion=criterion,
                                                min_capacity_fraction=min_capacity_fraction)
-                    if level == "participant" and own else cohort_pred)
+                    if level == "participant" and pid in own else cohort_pred)
             t = pred.index.to_numpy(dtype=float)
             check_same_times(t, emg.index.to_numpy(dtype=float),
                              "cohort summary" if level == "cohort" else f"EMG summary (participant {pid})")
-            for muscle in [m for m in pred.columns if m in emg.columns]:
+            # A muscle without EMG here (no rows, or all NaN) gets no metric row rather than NaN metrics.
+            for muscle in [m for m in pred.columns if m in emg.columns and emg[m].notna().any()]:
                 metrics = compare_curves(pred[muscle].to_numpy(), emg[muscle].to_numpy(dtype=float), t,
                                          **curve_options)
                 rows.append({"level": level, "participant": pid, "muscle": muscle, "criterion": criterion,

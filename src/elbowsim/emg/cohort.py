@@ -80,6 +80,18 @@ def exclusions_table(statuses: list[dict[str, object]], participants_sheet: pd.D
     return pd.DataFrame(rows, columns=["participant", "reason"]).sort_values("participant", kind="stable")
 
 
+def no_usable_participant_message(cohort: str, exclusions: pd.DataFrame, written: dict[str, Path]) -> str:
+    """Why the cohort step stops when nobody is usable: each participant's reason (the root cause), and
+    where the exclusions and QC tables are (``written``: name -> path)."""
+    reasons = "; ".join(f"{r.participant}: {r.reason}" for r in exclusions.itertuples())
+    where = " and ".join(f"the {_TABLE_TITLES.get(name, name)} table {path}" for name, path in written.items())
+    return (f"no participant of cohort {cohort} has usable EMG, so there is nothing to average or compare "
+            f"({len(exclusions)} excluded: {reasons}). See {where}; fix the data named above and run again.")
+
+
+_TABLE_TITLES = {"exclusions": "exclusions", "qc": "QC"}
+
+
 def concat_usable(tables: list[pd.DataFrame], statuses: list[dict[str, object]]) -> pd.DataFrame:
     """Concatenate the per-participant tables of the usable participants, in participant order."""
     kept = [t for t, s in zip(tables, statuses, strict=True) if s["usable"] and len(t)]

@@ -134,15 +134,22 @@ def _line(features: np.ndarray, positions: np.ndarray) -> tuple[float, float]:
     return float(intercept), float(slope)
 
 
+# The first and last extension come from the line through this many flexions at that end: enough to
+# average the noise of one peak, few enough to follow a pace that drifts or jitters from cycle to cycle.
+END_FLEXIONS = 3
+
+
 def _boundaries_around(flexion: np.ndarray, period_samples: float) -> np.ndarray:
-    """Extensions between flexion instants (midpoints); the first and last from the line through all
-    flexions (flexion k at b_0 + (k + 1/2) P), which averages the noise of the single outermost peaks."""
+    """Extensions between flexion instants (midpoints); the first and last from the line through the
+    END_FLEXIONS flexions at that end (flexion k at b_0 + (k + 1/2) P locally)."""
     if len(flexion) == 1:
         return np.array([flexion[0] - period_samples / 2, flexion[0] + period_samples / 2])
     n = len(flexion)
-    intercept, slope = _line(flexion, np.arange(n) + 0.5)
+    m = min(n, END_FLEXIONS)
+    first, _ = _line(flexion[:m], np.arange(m) + 0.5)
+    tail, slope = _line(flexion[n - m:], np.arange(m) + 0.5)
     mid = (flexion[:-1] + flexion[1:]) / 2
-    return np.concatenate([[intercept], mid, [intercept + n * slope]])
+    return np.concatenate([[first], mid, [tail + m * slope]])
 
 
 def complete_cycles(boundaries_samples: np.ndarray, n_samples: int) -> np.ndarray:
@@ -156,7 +163,7 @@ def complete_cycles(boundaries_samples: np.ndarray, n_samples: int) -> np.ndarra
     return b[first:last + 1]
 
 
-def _boundaries_from_flexion_signal(q: np.ndarray, fs: float, n_cycles: int, period_s: float,
+def boundaries_from_flexion_signal(q: np.ndarray, fs: float, n_cycles: int, period_s: float,
                                     what: str) -> np.ndarray:
     period = period_s * fs
     spread = np.percentile(q, 99) - np.percentile(q, 1)
@@ -169,8 +176,8 @@ def _boundaries_from_flexion_signal(q: np.ndarray, fs: float, n_cycles: int, per
     boundaries = complete_cycles(_boundaries_around(flexion, period), len(q))
     found = len(boundaries) - 1
     if found > n_cycles:
-        raise SegmentationError(f"{what}: {found} repetitions found, emg.n_cycles expects {n_cycles}; "
-                                "set emg.n_cycles or cut the trial with an events file")
+        raise SegmentationError(f"{what}: {found} repetitions found, emg.n_cycles expects {n_cycles}; set "
+                                "emg.n_cycles (or the participant's n_cycles) or cut the trial with an events file")
     if found < 1:
         raise SegmentationError(f"{what}: no complete repetition inside the recording")
     return boundaries / fs
@@ -216,7 +223,7 @@ def boundaries_from_motion(x: np.ndarray, fs: float, kind: str, n_cycles: int, p
     repetitions, k <= n_cycles (fewer when the recording is cut short; more is an error).
     """
     q = angle_proxy(x, fs, kind, period_s)
-    return _boundaries_from_flexion_signal(q, fs, n_cycles, period_s, f"{kind} channel")
+    return boundaries_from_flexion_signal(q, fs, n_cycles, period_s, f"{kind} channel")
 
 
 def boundaries_from_envelope(envelope_mV: np.ndarray, fs: float, n_cycles: int, period_s: float) -> np.ndarray:

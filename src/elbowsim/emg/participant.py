@@ -22,6 +22,7 @@ import pandas as pd
 from elbowsim.emg import chain as emg
 from elbowsim.emg import cycles as cyc
 from elbowsim.emg import policy
+from elbowsim.emg.period import PeriodEstimate, segment_envelope, segment_motion
 from elbowsim.emg.quality import (
     DEFAULT_THRESHOLDS,
     QcThresholds,
@@ -46,6 +47,9 @@ TABLE_COLUMNS: dict[str, tuple[str, ...]] = {
     "mvc": ("participant", "muscle", "mvc_envelope_mV", "method", "trial_file"),
     "qc": ("participant", "trial", "kind", "muscle", "unit", "file", "n_samples", "duration_s",
            "residual_offset_s", *QC_METRICS, *policy.COUNT_COLUMNS, "problems"),
+    # How the task trial was cut: the period used and where it came from (docs/emg.md, "The pace").
+    "segmentation": ("participant", "trial", "method", "period_s", "period_source", "estimated_period_s",
+                     "periodicity_score", "configured_period_s", "n_cycles_expected", "n_cycles_found"),
 }
 COHORT_SUMMARY_COLUMNS = ("time_s", "muscle", "mean", "sd", "n_participants")
 TRIAL_COLUMNS = ("participant", "trial", "kind", "muscle", "unit", "file")
@@ -143,7 +147,8 @@ def _add_problem(row: dict[str, object], note: str) -> None:
 
 
 def _boundaries(participant: str, trial: str, loaded: Trial, envelopes_mV: dict[str, np.ndarray],
-                settings: EmgSettings, events: pd.DataFrame | None) -> np.ndarray:
+                settings: EmgSettings, events: pd.DataFrame | None) -> tuple[np.ndarray, PeriodEstimate]:
+    """The task trial's cycle boundaries (s) and the period they were cut with."""
     n, period = settings.n_cycles, settings.cycle_period_s
     try:
         if settings.segmentation == "events":
@@ -151,23 +156,36 @@ def _boundaries(participant: str, trial: str, loaded: Trial, envelopes_mV: dict[
                 if not settings.events_file:
                     raise EmgDataError(f"{settings.cohort_key}.events_file: needed for segmentation 'events'")
                 events = cyc.read_events(Path(settings.events_file))
-            return cyc.boundaries_from_events(events, participant, trial, n, period, float(loaded.time_s[-1]))
+            b = cyc.boundaries_from_events(events, participant, trial, n, period, float(loaded.time_s[-1]))
+            return b, PeriodEstimate(float(np.median(np.diff(b))), "events")
         if settings.segmentation == "motion":
             assert settings.motion_channel is not None
             kind = motion_kind(settings.motion_channel.channel)
             assert kind is not None
-            return cyc.boundaries_from_motion(loaded.extra["motion"], loaded.fs, kind, n, period)
+            return segment_motion(loaded.extra["motion"], loaded.fs, kind, n, settings)
         flexor = SEGMENTATION_FLEXOR if SEGMENTATION_FLEXOR in envelopes_mV else next(iter(envelopes_mV))
-        return cyc.boundaries_from_envelope(envelopes_mV[flexor], loaded.fs, n, period)
+        return segment_envelope(envelopes_mV[flexor], loaded.fs, n, settings)
     except DataError as error:
         raise _context(participant, trial, error) from error
+
+
+def _too_few_note(found: int, settings: EmgSettings, duration_s: float, period_s: float) -> str:
+    """Why fewer repetitions than expected: a recording too short for them, or one that did not repeat."""
+    n = settings.n_cycles
+    if duration_s < n * period_s:
+        return (f"only {found} of {n} repetitions are complete in the recording ({duration_s:.3g} s, shorter than "
+                f"{n} x {period_s:.3g} s; is a file cut short?): the summary averages {found}")
+    return (f"only {found} of {n} repetitions were found, although the recording ({duration_s:.3g} s) is long "
+            f"enough for {n} of {period_s:.3g} s: the movement did not repeat {n} times as expected (check "
+            f"emg.n_cycles or the participant's n_cycles, and the task trial): the summary averages {found}")
 
 
 def process_participant(participant: str, trials: pd.DataFrame, raw_dir: Path, settings: EmgSettings,
                         model_time_s: np.ndarray, *, events: pd.DataFrame | None = None, delay_s: float = 0.0,
                         read: Reader | None = None,
                         thresholds: QcThresholds | None = None) -> dict[str, pd.DataFrame]:
-    """The tidy tables of one participant: envelopes, cycles, summary, mvc, qc (columns in TABLE_COLUMNS).
+    """The tidy tables of one participant: envelopes, cycles, summary, mvc, qc, segmentation (columns in
+    TABLE_COLUMNS); only the muscles of ``settings.channel_map`` (``EmgSettings.for_participant``).
 
     ``trials`` holds that participant's rows of trials.csv (one row per unit file); ``model_time_s`` the
     model's frame times (0..2 s). ``delay_s`` shifts the EMG later in the cycles and summary (the
@@ -195,11 +213,15 @@ def process_participant(participant: str, trials: pd.DataFrame, raw_dir: Path, s
         mvc_rows.append({"participant": participant, "muscle": muscle, "mvc_envelope_mV": value,
                          "method": settings.mvc_method, "trial_file": trial_file})
     task = _task_trial(participant, rows, raw_dir, settings, references, mvc_notes, read, thresholds, out)
-    boundaries = _boundaries(participant, task.name, task.loaded, task.envelopes_mV, settings, events)
+    boundaries, pace = _boundaries(participant, task.name, task.loaded, task.envelopes_mV, settings, events)
     found = len(boundaries) - 1
+    segmentation = pd.DataFrame([{
+        "participant": participant, "trial": task.name, "method": settings.segmentation, "period_s": pace.period_s,
+        "period_source": pace.source, "estimated_period_s": pace.estimated_s, "periodicity_score": pace.score,
+        "configured_period_s": settings.cycle_period_s, "n_cycles_expected": settings.n_cycles,
+        "n_cycles_found": found}])
     if found < settings.n_cycles:
-        note = (f"only {found} of {settings.n_cycles} repetitions are complete in the recording "
-                f"({task.loaded.time_s[-1]:.3g} s; is a file cut short?): the summary averages {found}")
+        note = _too_few_note(found, settings, float(task.loaded.time_s[-1]), pace.period_s)
         warnings.warn(f"participant {participant}, trial {task.name}: {note}", stacklevel=2)
         for row in task.qc.values():
             _add_problem(row, note)
@@ -211,6 +233,7 @@ def process_participant(participant: str, trials: pd.DataFrame, raw_dir: Path, s
         "summary": pd.concat(summary_tables, ignore_index=True),
         "mvc": pd.DataFrame(mvc_rows),
         "qc": pd.DataFrame(out.qc),
+        "segmentation": segmentation,
     }
     return {name: table[list(TABLE_COLUMNS[name])] for name, table in tables.items()}
 
@@ -353,39 +376,35 @@ def _cycle_tables(participant: str, task: _TaskTrial, boundaries: np.ndarray, mo
 
 
 def cohort_summary(summaries: list[pd.DataFrame]) -> pd.DataFrame:
-    """Cohort mean and SD (ddof = 1) across participants of their per-participant mean curves.
+    """Cohort mean and SD (ddof = 1) across participants of their per-participant mean curves, per muscle
+    over the participants who have that muscle (a participant with fewer muscles simply adds nothing to
+    the others).
 
-    Every summary must be one participant's, on the same time grid and muscles. ``n_participants``
-    counts the participants with a value at that frame.
+    Every summary must be one participant's; the curves of one muscle must share the time grid.
+    ``n_participants`` counts the participants with a value at that frame.
     """
     if not summaries:
         raise EmgDataError("cohort_summary: no participant summaries (no usable participant)")
     needed = set(TABLE_COLUMNS["summary"])
-    curves: list[pd.DataFrame] = []
-    reference: pd.DataFrame | None = None
+    by_muscle: dict[str, list[tuple[str, pd.DataFrame]]] = {}
     for i, table in enumerate(summaries):
         missing = sorted(needed - set(table.columns))
         if missing:
             raise EmgDataError(f"cohort_summary: summary {i} lacks columns {missing}")
         ids = table["participant"].astype(str).unique()
-        if len(ids) != 1:
+        if len(ids) > 1:
             raise EmgDataError(f"cohort_summary: summary {i} holds participants {list(ids)}; pass one per participant")
-        ordered = table.sort_values(["muscle", "time_s"], kind="stable").reset_index(drop=True)
-        if reference is None:
-            reference = ordered
-        elif (len(ordered) != len(reference) or not (ordered["muscle"].to_numpy() == reference["muscle"].to_numpy()).all()
-              or not np.allclose(ordered["time_s"].to_numpy(float), reference["time_s"].to_numpy(float),
-                                 rtol=0, atol=1e-9)):
-            raise EmgDataError(f"cohort_summary: participant {ids[0]} is on a different time grid or muscle set than "
-                               f"participant {reference['participant'].iloc[0]}")
-        curves.append(ordered)
-    assert reference is not None
-    means = np.vstack([c["mean"].to_numpy(dtype=float) for c in curves])
-    mean, sd, count = cyc.cycle_mean_sd(means)
-    out = pd.DataFrame({"time_s": reference["time_s"].to_numpy(float), "muscle": reference["muscle"].to_numpy(),
-                        "mean": mean, "sd": sd, "n_participants": count})
-    # Keep the muscles in the order they first appear in the participants' tables.
-    order = {m: i for i, m in enumerate(dict.fromkeys(summaries[0]["muscle"]))}
-    out = out.sort_values(["muscle", "time_s"], key=lambda s: s.map(order) if s.name == "muscle" else s,
-                          kind="stable").reset_index(drop=True)
-    return out[list(COHORT_SUMMARY_COLUMNS)]
+        for muscle, curve in table.groupby("muscle", sort=False):
+            by_muscle.setdefault(str(muscle), []).append((str(ids[0]), curve.sort_values("time_s", kind="stable")))
+    parts = []
+    for muscle, curves in by_muscle.items():
+        first_id, reference = curves[0]
+        grid = reference["time_s"].to_numpy(float)
+        for pid, curve in curves[1:]:
+            if len(curve) != len(grid) or not np.allclose(curve["time_s"].to_numpy(float), grid, rtol=0, atol=1e-9):
+                raise EmgDataError(f"cohort_summary: participant {pid} is on a different time grid for {muscle} than "
+                                   f"participant {first_id}")
+        mean, sd, count = cyc.cycle_mean_sd(np.vstack([c["mean"].to_numpy(dtype=float) for _, c in curves]))
+        parts.append(pd.DataFrame({"time_s": grid, "muscle": muscle, "mean": mean, "sd": sd,
+                                   "n_participants": count}))
+    return pd.concat(parts, ignore_index=True)[list(COHORT_SUMMARY_COLUMNS)]

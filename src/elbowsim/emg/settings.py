@@ -8,10 +8,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from pathlib import Path
 from typing import Any
 
 from elbowsim.emg.policy import QualityPolicy
+from elbowsim.io.participants import Overrides, events_path
 from elbowsim.io.schema import schema_default, with_defaults
 
 # The values the chain's own functions accept (the schema lists the same; a test keeps them equal).
@@ -54,6 +56,9 @@ class EmgSettings:
     rms_edge: str = _emg("rms_edge")
     n_cycles: int = _emg("n_cycles")
     cycle_period_s: float = _emg("cycle_period_s")
+    estimate_period: bool = _emg("period.estimate")
+    period_search_fraction: float = _emg("period.search_fraction")
+    min_periodicity: float = _emg("period.min_periodicity")
     motion_channel: ChannelRef | None = None
     segmentation: str = _cohort("segmentation")
     events_file: str | None = _cohort("events_file")
@@ -90,12 +95,34 @@ class EmgSettings:
             notch_quality_factor=float(notch["quality_factor"]), notch_harmonics=notch["harmonics"],
             rms_window_s=float(emg["rms_window_s"]), rms_edge=emg["rms_edge"], n_cycles=int(emg["n_cycles"]),
             cycle_period_s=float(emg["cycle_period_s"]),
+            estimate_period=bool(emg["period"]["estimate"]),
+            period_search_fraction=float(emg["period"]["search_fraction"]),
+            min_periodicity=float(emg["period"]["min_periodicity"]),
             motion_channel=None if motion is None else ChannelRef(motion["unit"], motion["channel"]),
             segmentation=cohort["segmentation"], events_file=cohort["events_file"],
             mvc_method=cohort["mvc_method"], mvc_plateau_s=float(cohort["mvc_plateau_s"]),
             emg_delay_s=float(cohort["emg_delay_s"]), cohort_key=f"cohorts.{cohort_name}",
             quality=QualityPolicy.from_config(emg["quality"]),
         )
+
+
+    def for_participant(self, overrides: Overrides, raw_dir: Path) -> EmgSettings:
+        """These settings with one participant's overrides from the participants sheet: its muscles (a
+        subset of the channel map), segmentation, events file (relative to ``raw_dir`` or absolute) and
+        cycle count. Pre-flight has checked the values; an unknown muscle here is a caller's error."""
+        changes: dict[str, Any] = {}
+        if overrides.muscles is not None:
+            unknown = [m for m in overrides.muscles if m not in self.channel_map]
+            if unknown:
+                raise ValueError(f"muscles {unknown} are not in {self.cohort_key}.channel_map {list(self.channel_map)}")
+            changes["channel_map"] = {m: ref for m, ref in self.channel_map.items() if m in overrides.muscles}
+        if overrides.segmentation is not None:
+            changes["segmentation"] = overrides.segmentation
+        if overrides.events_file is not None:
+            changes["events_file"] = str(events_path(overrides.events_file, raw_dir))
+        if overrides.n_cycles is not None:
+            changes["n_cycles"] = overrides.n_cycles
+        return replace(self, **changes)
 
 
 def motion_kind(channel: str) -> str | None:

@@ -112,6 +112,7 @@ def describe(node: Mapping[str, Any], root: Mapping[str, Any] | None = None) -> 
         return "any value" if node else "nothing (remove it)"
     types = node.get("type", [])
     types = [types] if isinstance(types, str) else list(types)
+    limited = "null" in types and len(types) > 1 and any(key in node for key, _ in (*_BOUNDS, ("pattern", "")))
     if "enum" in node:
         text = f"one of {node['enum']}"
     elif "const" in node:
@@ -119,7 +120,8 @@ def describe(node: Mapping[str, Any], root: Mapping[str, Any] | None = None) -> 
     elif types == ["string"] and node.get("minLength"):
         text = "a non-empty string"
     else:
-        text = " or ".join(_TYPE_WORDS[t] for t in types) or "a value"
+        # "or null" goes after the limits, which bound the other types: "a number >= 20, or null".
+        text = " or ".join(_TYPE_WORDS[t] for t in types if t != "null" or not limited) or "a value"
     limits = [f"{word} {node[key]}" for key, word in _BOUNDS if key in node]
     if "pattern" in node:
         limits.append(f"matching the pattern {node['pattern']}")
@@ -134,7 +136,7 @@ def describe(node: Mapping[str, Any], root: Mapping[str, Any] | None = None) -> 
     if isinstance(node.get("items"), Mapping) and "array" in types:
         limits.append(f"each {describe(node['items'], root)}")
     if limits:
-        text += " " + " and ".join(limits)
+        text += " " + " and ".join(limits) + (", or null" if limited else "")
     if "description" in node:
         text += f" ({node['description']})"
     return text

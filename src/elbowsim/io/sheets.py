@@ -21,13 +21,26 @@ class SheetError(DataError):
     """A cohort sheet the pipeline cannot use; the message names the sheet, the row and the fix."""
 
 
+NA_CELLS = ("", "na")  # an empty or NA cell (any case) of a column that allows null
+
+
+def _types(column_schema: Any) -> list[str]:
+    types = column_schema.get("type", []) if isinstance(column_schema, dict) else []
+    return [types] if isinstance(types, str) else list(types)
+
+
 def _cell(text: str, column_schema: Any) -> Any:
-    """The cell as the schema's type: a number column's text becomes a float when it parses."""
-    if isinstance(column_schema, dict) and column_schema.get("type") == "number":
+    """The cell as the schema's type: empty/NA is None where null is allowed; a number or integer column's
+    text becomes a float or int when it parses."""
+    types = _types(column_schema)
+    if "null" in types and text.strip().lower() in NA_CELLS:
+        return None
+    if "number" in types or "integer" in types:
         try:
-            return float(text)
+            value = float(text)
         except ValueError:
             return text  # the schema then reports the text, naming what is allowed
+        return int(value) if "integer" in types and value.is_integer() else value
     return text
 
 
@@ -51,12 +64,22 @@ def read_sheet(path: Path, schema_path: Path) -> pd.DataFrame:
         raise SheetError(f"{path}: missing columns {missing}; the sheet needs {list(schema['required'])}")
     columns = schema["properties"]
     rows = [{c: _cell(v, columns.get(c)) for c, v in row.items()} for row in table.to_dict(orient="records")]
-    lines = [f"line {i + 2}, column {problem.path[0]!r}: {problem.message}"  # the header is line 1
+    # The header is line 1; in a sheet, null is written as an empty or NA cell.
+    lines = [f"line {i + 2}, column {problem.path[0]!r}: {problem.message.replace(', or null', ', or empty/NA')}"
              for i, row in enumerate(rows) for problem in schema_problems(row, schema)]
     if lines:
         _raise(path, lines)
-    numbers = [c for c, s in columns.items() if s.get("type") == "number"]
-    return table.assign(**{c: [row[c] for row in rows] for c in numbers})
+    # Number columns as floats (NA as NaN), integer columns as nullable integers, optional text as "".
+    typed: dict[str, Any] = {}
+    for c in (c for c in columns if c in table.columns):
+        values = [row[c] for row in rows]
+        if "number" in _types(columns[c]):
+            typed[c] = pd.array([float("nan") if v is None else v for v in values], dtype="float64")
+        elif "integer" in _types(columns[c]):
+            typed[c] = pd.array(values, dtype="Int64")
+        elif "null" in _types(columns[c]):
+            typed[c] = ["" if v is None else v for v in values]
+    return table.assign(**typed)
 
 
 def _duplicate_lines(path: Path, table: pd.DataFrame, key: list[str], fix: str) -> None:
@@ -73,8 +96,14 @@ def _duplicate_lines(path: Path, table: pd.DataFrame, key: list[str], fix: str) 
 
 
 def read_participants(path: Path) -> pd.DataFrame:
-    """The participants sheet with numeric age, height (m) and mass (kg); ids must be unique."""
+    """The participants sheet with numeric age, height (m) and mass (kg), NaN where empty or NA; ids must be
+    unique. Optional columns the sheet lacks are added empty (the override columns, the anthropometrics)."""
     table = read_sheet(path, PARTICIPANTS_SCHEMA)
+    for column, node in load_schema(PARTICIPANTS_SCHEMA)["properties"].items():
+        if column not in table.columns:
+            kinds = _types(node)
+            table[column] = (pd.array([pd.NA] * len(table), dtype="Int64") if "integer" in kinds
+                             else float("nan") if "number" in kinds else "")
     _duplicate_lines(path, table, ["participant"], "each participant id once")
     return table
 

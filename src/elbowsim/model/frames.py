@@ -201,13 +201,13 @@ def _hill_columns(settings: ModelSettings, name: str, p: HeadParameters, arm: np
     length = fibre_length_norm(mt_length, p.tendon_slack_length_m, p.optimal_fibre_length_m, p.pennation_deg)
     velocity = fibre_shortening_velocity_norm(arm, motion.angular_velocity_rad_s, p.optimal_fibre_length_m,
                                               p.pennation_deg)
-    f_length = active_force_length(length)
+    f_length = active_force_length(length, settings.active_curve, settings.millard_active)
     f_velocity = force_velocity(
         velocity, c=fvs.c, v0=fvs.v0_L0_per_s, eccentric=fvs.eccentric, eccentric_max=fvs.eccentric_max,
         eccentric_curvature=fvs.eccentric_curvature, cadova_a_prime_over_F0=fvs.cadova_a_prime_over_F0,
         cadova_b_prime_norm=fvs.cadova_b_prime_m_s / p.optimal_fibre_length_m,
     )
-    f_passive = passive_force_length(length, settings.passive_curve)
+    f_passive = passive_force_length(length, settings.passive_curve, settings.millard_passive)
     cos_pennation = np.full(n, np.cos(np.radians(p.pennation_deg)))
     f0 = np.full(n, p.max_isometric_force_N)
     return {

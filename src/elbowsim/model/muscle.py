@@ -3,9 +3,10 @@
 F = F0 (fLa(l) fv(v) a + fLp(l)) cos(alpha), with l = L_fibre / L0 and v the fibre shortening speed
 in optimal fibre lengths per second (L0/s), positive when shortening.
 
-* Active force-length, Martin & Schovanec (1999): fLa = 1 - ((l - 1)/0.5)^2, clamped at 0 (outside
-  0.5 < l < 1.5 the parabola goes negative, which would be a pushing muscle).
-* Passive force-length: selectable, see ``elbowsim.model.passive`` (default Vilimek 2007).
+* Active force-length, selectable: Millard et al. (2013) as OpenSim builds it (default, see
+  ``elbowsim.model.passive``), or the paper's Martin & Schovanec (1999) parabola fLa = 1 - ((l - 1)/0.5)^2,
+  clamped at 0 (outside 0.5 < l < 1.5 the parabola goes negative, which would be a pushing muscle).
+* Passive force-length: selectable, see ``elbowsim.model.passive`` (default Millard 2013).
 * Concentric force-velocity, Martin & Schovanec (1999): fv = (v0 - v)/(v0 + c v), 0 beyond v0.
 * Eccentric force-velocity, two choices:
   ``continuous`` (default), the FitzHugh (1977) form as used by Chow & Darling (1999),
@@ -20,6 +21,8 @@ in optimal fibre lengths per second (L0/s), positive when shortening.
 from __future__ import annotations
 
 import numpy as np
+
+from elbowsim.model.passive import millard_active
 
 ECCENTRIC_FORMS = ("continuous", "cadova_printed")
 
@@ -45,10 +48,20 @@ def fibre_shortening_velocity_norm(
     return speed / np.cos(np.radians(pennation_deg)) / optimal_fibre_length_m
 
 
-def active_force_length(fibre_length_norm: np.ndarray) -> np.ndarray:
-    """Martin & Schovanec (1999) parabola 1 - ((l - 1)/0.5)^2, clamped at 0."""
+ACTIVE_CURVES = ("martin_schovanec", "millard")
+
+
+def active_force_length(fibre_length_norm: np.ndarray, curve: str = "martin_schovanec",
+                        millard: dict[str, float] | None = None) -> np.ndarray:
+    """fLa(l): ``martin_schovanec``, the Martin & Schovanec (1999) parabola 1 - ((l - 1)/0.5)^2 clamped at
+    0 (the paper's); ``millard``, OpenSim's ActiveForceLengthCurve (``millard_active``'s keyword
+    arguments in ``millard``, its defaults when None)."""
     length = np.asarray(fibre_length_norm, dtype=float)
-    return np.maximum(1.0 - ((length - 1.0) / 0.5) ** 2, 0.0)
+    if curve == "martin_schovanec":
+        return np.maximum(1.0 - ((length - 1.0) / 0.5) ** 2, 0.0)
+    if curve == "millard":
+        return millard_active(length, **(millard or {})).reshape(np.shape(length))
+    raise ValueError(f"model.active_curve: must be one of {list(ACTIVE_CURVES)}, got {curve!r}")
 
 
 def force_velocity(

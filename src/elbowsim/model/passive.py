@@ -8,6 +8,10 @@
   kIso = 2/(e1 - e0) at one F0; defaults e0 = 0, e1 = 0.7, kLow = 0.2, curviness 0.75; zero below and
   linear (slope kIso) beyond.
 * ``none``: no passive force.
+
+The active curve of the same muscle model, ``millard_active`` (OpenSim's ActiveForceLengthCurve: five
+quintic Bezier corners through (lmin, ymin), the shallow ascending plateau, (1, 1) and (lmax, ymin)),
+lives here too because it is built from the same corners.
 """
 
 from __future__ import annotations
@@ -17,6 +21,8 @@ import numpy as np
 PASSIVE_CURVES = ("vilimek", "thelen", "millard", "none")
 THELEN_K_PE, THELEN_E0 = 4.0, 0.6
 MILLARD_E0, MILLARD_E1, MILLARD_K_LOW, MILLARD_CURVINESS = 0.0, 0.7, 0.2, 0.75
+# OpenSim's ActiveForceLengthCurve defaults: lmin, transition, lmax, shallow ascending slope, minimum value.
+MILLARD_ACTIVE = (0.4441, 0.73, 1.8123, 0.8616, 0.1)
 
 
 def vilimek_passive(length: np.ndarray) -> np.ndarray:
@@ -81,14 +87,47 @@ def millard_passive(length: np.ndarray, e0: float = MILLARD_E0, e1: float = MILL
     return out
 
 
-def passive_force_length(length: np.ndarray, curve: str = "vilimek") -> np.ndarray:
-    """The passive force-length factor fLp(l) of the named curve (one of ``PASSIVE_CURVES``)."""
+def _piecewise(corners: list[np.ndarray], length: np.ndarray, below: float, above: np.ndarray) -> np.ndarray:
+    """Evaluate consecutive Bezier corners; ``below`` left of the first, ``above`` right of the last."""
+    out = np.where(length <= corners[0][0, 0], below, above)
+    for points in corners:  # the ends are included: a length at a joint takes the next corner's value
+        inside = (length >= points[0, 0]) & (length <= points[-1, 0])
+        if inside.any():
+            out[inside] = _bezier_y_at_x(points, length[inside])
+    return out
+
+
+def millard_active(length: np.ndarray, min_length: float = MILLARD_ACTIVE[0],
+                   transition_length: float = MILLARD_ACTIVE[1], max_length: float = MILLARD_ACTIVE[2],
+                   shallow_slope: float = MILLARD_ACTIVE[3], minimum: float = MILLARD_ACTIVE[4]) -> np.ndarray:
+    """Millard active force-length curve as OpenSim 4 builds it (createFiberActiveForceLengthCurve with
+    curviness 1, the value ActiveForceLengthCurve uses); ``minimum`` outside [min_length, max_length]."""
+    length = np.atleast_1d(np.asarray(length, dtype=float))
+    x0, x1, x2, x3 = min_length, transition_length, 1.0, max_length
+    c = 0.1 + 0.8 * 1.0
+    delta = 0.05 * x2  # half the shoulder's width
+    xs = x2 - delta
+    y1 = 1.0 - shallow_slope * (xs - x1)
+    k01 = 1.25 * y1 / (x1 - x0)
+    x01, y01 = x0 + 0.5 * (x1 - x0), 0.5 * y1
+    x1s, y1s = x1 + 0.5 * (xs - x1), y1 + 0.5 * (1.0 - y1)
+    x23 = (x2 + delta) + 0.5 * (x3 - (x2 + delta))
+    k23 = -1.0 / ((x3 - delta) - (x2 + delta))
+    corners = [_corner(x0, minimum, 0.0, x01, y01, k01, c), _corner(x01, y01, k01, x1s, y1s, shallow_slope, c),
+               _corner(x1s, y1s, shallow_slope, x2, 1.0, 0.0, c), _corner(x2, 1.0, 0.0, x23, 0.5, k23, c),
+               _corner(x23, 0.5, k23, x3, minimum, 0.0, c)]
+    return _piecewise(corners, length, minimum, np.full(length.shape, minimum))
+
+
+def passive_force_length(length: np.ndarray, curve: str = "vilimek", millard: dict[str, float] | None = None) -> np.ndarray:
+    """The passive force-length factor fLp(l) of the named curve (one of ``PASSIVE_CURVES``); ``millard``:
+    the Millard curve's parameters (``millard_passive``'s keyword arguments), its defaults when None."""
     if curve == "vilimek":
         return vilimek_passive(length)
     if curve == "thelen":
         return thelen_passive(length)
     if curve == "millard":
-        return millard_passive(length).reshape(np.shape(length))
+        return millard_passive(length, **(millard or {})).reshape(np.shape(length))
     if curve == "none":
         return np.zeros(np.shape(length))
     raise ValueError(f"model.passive_curve: must be one of {list(PASSIVE_CURVES)}, got {curve!r}")

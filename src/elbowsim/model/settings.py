@@ -125,6 +125,15 @@ def _opensim(model: Mapping[str, Any], base_dir: str | Path | None) -> OpenSimSe
     )
 
 
+def _millard_passive(p: Mapping[str, Any]) -> dict[str, float]:
+    """``model.millard.passive`` as the keyword arguments of ``millard_passive``."""
+    out = {"e0": float(p["strain_at_zero_force"]), "e1": float(p["strain_at_one_norm_force"]),
+           "k_low": float(p["stiffness_at_low_force"]), "curviness": float(p["curviness"])}
+    if p["stiffness_at_one_norm_force"] is not None:
+        out["k_iso"] = float(p["stiffness_at_one_norm_force"])
+    return out
+
+
 @dataclass(frozen=True)
 class ModelSettings:
     """The ``model:`` section as typed settings."""
@@ -137,6 +146,9 @@ class ModelSettings:
     geometry: GeometrySettings
     force_velocity: ForceVelocitySettings
     passive_curve: str  # one of elbowsim.model.passive.PASSIVE_CURVES
+    active_curve: str  # one of elbowsim.model.muscle.ACTIVE_CURVES
+    millard_active: dict[str, float]  # keyword arguments of elbowsim.model.passive.millard_active
+    millard_passive: dict[str, float]  # keyword arguments of elbowsim.model.passive.millard_passive
     activation: str  # shared (one activation per muscle) | per_head
     muscle_curves: str  # project (the Hill curves here) | opensim (the fibre forces OpenSim computes)
     body: str  # anthropometrics (scaled segment) | opensim (the model's own segments)
@@ -171,6 +183,9 @@ class ModelSettings:
             geometry=GeometrySettings(g["source"], table_path, table, float(g["table_tolerance_m"])),
             force_velocity=ForceVelocitySettings(**{k: v if isinstance(v, str) else float(v) for k, v in fv.items()}),
             passive_curve=model["passive_curve"],
+            active_curve=model["active_curve"],
+            millard_active={k: float(v) for k, v in model["millard"]["active"].items()},
+            millard_passive=_millard_passive(model["millard"]["passive"]),
             activation=model["activation"],
             active_muscles=tuple(model["active_muscles"]),
             muscles={str(name): _muscle(str(name), entry, g["source"]) for name, entry in model["muscles"].items()},

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import html
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any
 
 import numpy as np
@@ -17,14 +18,40 @@ import pandas as pd
 
 from elbowsim.compare.tables import solved_frames
 from elbowsim.emg.chain import rms_window_samples
+from elbowsim.report.cohort_text import gain_text, plural
 
 MODEL_SOURCES = {
-    "muscles": "Holzbaur, Murray & Delp 2005 (OpenSim arm26 model file)",
-    "moment_arms": "Pigeon, Yahia & Feldman 1996, J Biomech 29:1365 (polynomials in the elbow angle)",
     "anthropometrics": "Winter, Biomechanics and Motor Control of Human Movement, table 4.1",
-    "force_length": "Martin & Schovanec 1999 (active), Vilimek 2007 (passive)",
     "force_velocity": "Martin & Schovanec 1999 (concentric)",
 }
+BUNDLED_GEOMETRY = "resources/geometry/holzbaur2005-mobl41.csv"
+_ACTIVE = {"millard": "Millard et al. 2013 (OpenSim's ActiveForceLengthCurve)",
+           "martin_schovanec": "Martin & Schovanec 1999"}
+_PASSIVE = {"millard": "Millard et al. 2013 (OpenSim's FiberForceLengthCurve)", "vilimek": "Vilimek 2007",
+            "thelen": "Thelen 2003", "none": "none"}
+
+
+def model_sources(model: Mapping[str, Any]) -> dict[str, str]:
+    """Where the configured model's geometry, curves and muscle parameters come from, as the report says it."""
+    geometry = model["geometry"]
+    if geometry["source"] == "pigeon":
+        arms = "Pigeon, Yahia & Feldman 1996, J Biomech 29:1365 (polynomials in the elbow angle)"
+    elif geometry["source"] == "opensim":
+        arms = f"the OpenSim model {Path(str(model['opensim']['file'])).name} (evaluated once per run)"
+    elif str(geometry["table"]).replace("\\", "/").endswith(BUNDLED_GEOMETRY):
+        arms = ("Holzbaur, Murray & Delp 2005 as in the MoBL-ARMS 4.1 model (Saul et al. 2015), the bundled table "
+                f"{BUNDLED_GEOMETRY}")
+    else:
+        arms = f"the table {geometry['table']}"
+    with_heads = any(m.get("heads") for m in model["muscles"].values())
+    millard = "millard" in (model.get("active_curve"), model.get("passive_curve"))
+    muscles = ("the configuration, per head (shipped: MoBL-ARMS 4.1, Saul et al. 2015, on Holzbaur et al. 2005)"
+               if with_heads else "the configuration (Holzbaur, Murray & Delp 2005, OpenSim arm26, lumped)")
+    curves = (f"{_ACTIVE[model.get('active_curve', 'martin_schovanec')]} (active), "
+              f"{_PASSIVE[model.get('passive_curve', 'vilimek')]} (passive)")
+    if millard:
+        curves += ", with the parameters of model.millard"
+    return {"moment_arms": arms, "muscles": muscles, "force_length": curves, **MODEL_SOURCES}
 
 
 def _p(text: str) -> str:
@@ -34,10 +61,15 @@ def _p(text: str) -> str:
 # Long: one methods section written paragraph by paragraph in reading order, each value tagged.
 def methods_html(cohort: Mapping[str, Any], emg: Mapping[str, Any], model: Mapping[str, Any],
                  criteria_labels: Sequence[str], methods: Sequence[str], solvers: Mapping[str, Any],
-                 mvc: pd.DataFrame, n_participants: int, certified: Mapping[str, Any]) -> str:
+                 mvc: pd.DataFrame, n_participants: int, certified: Mapping[str, Any],
+                 uncal_exports: Sequence[str] = (), n_exports: int = 0,
+                 segmentation: pd.DataFrame | None = None) -> str:
     """The methods section as HTML; every number comes from the arguments.
 
     Values are wrapped in ``<span data-key="...">`` so tests (and readers) can trace each to its key.
+    ``uncal_exports``: the exports whose ExG was converted with the gain (the gain is printed only then).
+    ``segmentation`` (``segmentation.csv``): when the periods are not all the configured one, the text
+    points to the per-participant periods instead of stating the configured period as if used.
     """
 
     def v(key: str, value: Any) -> str:
@@ -55,9 +87,10 @@ def methods_html(cohort: Mapping[str, Any], emg: Mapping[str, Any], model: Mappi
     synthetic = " These data are SYNTHETIC (the bundled demo cohort)." if cohort.get("synthetic") else ""
     parts.append(_p(
         f"Cohort {v('cohort.name', cohort.get('name', ''))}: {v('cohort.n_participants', n_participants)} "
-        f"participants with usable EMG.{synthetic} Surface EMG from Shimmer3 ExG units, sampled at "
+        f"{'participant' if n_participants == 1 else 'participants'} with usable EMG.{synthetic} Surface EMG "
+        f"from Shimmer3 ExG units, sampled at "
         f"{v('cohort.sampling_rate_hz', f'{fs:g}')} Hz (24-bit ADC; the unit's hardware anti-alias filter as "
-        f"configured in Consensys; ExG gain {v('cohort.gain', cohort.get('gain'))}). Muscles and channels: "
+        f"configured in Consensys; {_gain(cohort, uncal_exports, n_exports, v)}). Muscles and channels: "
         + ", ".join(f"{m} on unit {c['unit']} {c['channel']}" for m, c in cohort["channel_map"].items()) + ". "
         + "Electrode sites: " + v("cohort.electrode_sites", cohort.get("electrode_sites") or
                                    "not given (set cohorts.<name>.electrode_sites)") + "."))
@@ -81,33 +114,31 @@ def methods_html(cohort: Mapping[str, Any], emg: Mapping[str, Any], model: Mappi
         + (f" (mean over the best {v('cohort.mvc_plateau_s', cohort.get('mvc_plateau_s'))} s plateau)"
            if cohort.get("mvc_method") == "plateau" else " (maximum of the envelope)")
         + f"; methods in the MVC table: {methods_used}. Task values above 1 (100 % MVC) are kept and flagged. "
-        f"Task trials were cut into {v('emg.n_cycles', emg.get('n_cycles'))} cycles of "
-        f"{v('emg.cycle_period_s', emg.get('cycle_period_s'))} s by {v('cohort.segmentation', cohort.get('segmentation'))} "
-        f"segmentation, resampled onto the model's {v('model.n_frames', model.get('n_frames'))} frames, averaged "
-        f"per participant, then across participants. Electromechanical delay used in the delayed comparison: "
+        + _cycles_text(cohort, emg, segmentation, v) +
+        f", resampled onto the model's {v('model.n_frames', model.get('n_frames'))} frames, averaged "
+        + ("over the participant's cycles" if n_participants == 1 else "per participant, then across participants")
+        + ". Electromechanical delay used in the delayed comparison: "
         f"{v('cohort.emg_delay_s_ms', delay_ms)} ms. Known crosstalk risk: "
         "brachioradialis (small, beside the wrist extensors)."))
     fv = model["force_velocity"]
     anth = model["anthropometrics"]
-    rows = "".join(
-        f"<tr><td>{html.escape(name)}</td><td>{p['max_isometric_force_N']:g}</td><td>{p['optimal_fibre_length_m']:g}</td>"
-        f"<td>{p['tendon_slack_length_m']:g}</td><td>{p['pennation_deg']:g}</td><td>{p['mt_length_at_0_m']:g}</td></tr>"
-        for name, p in model["muscles"].items() if name in model["active_muscles"])
+    sources = model_sources(model)
+    rows = "".join(_muscle_rows(model))
     parts.append(_p(
         f"Model: planar quasi-static elbow, one degree of freedom, motion theta(t) = {model['motion']['theta_mean_deg']:g} "
         f"+ ({model['motion']['theta_amplitude_deg']:g}) cos({model['motion']['omega_rad_s']:.6g} t) deg over "
         f"{model['motion']['duration_s']:g} s; dynamics {v('model.dynamics', model['dynamics'])}; anthropometrics "
-        f"({MODEL_SOURCES['anthropometrics']}): forearm+hand mass {anth['mass_fraction']:g} of body mass, forearm "
+        f"({sources['anthropometrics']}): forearm+hand mass {anth['mass_fraction']:g} of body mass, forearm "
         f"length {anth['forearm_length_fraction']:g} of height, centre of mass at {anth['com_fraction']:g} of the "
         f"forearm length, hand load {anth['hand_load_kg']:g} kg, "
         + ("scaled to the cohort mean (cohort-level comparison) and to each participant (each participant's EMG "
            "is compared with its own model)" if anth.get("scaling") == "per_participant" else
            "scaled to the cohort mean") + ". Moment arms: "
-        f"{MODEL_SOURCES['moment_arms'] if model['geometry']['source'] == 'pigeon' else 'table ' + str(model['geometry']['table'])}. "
-        f"Hill-type muscles ({MODEL_SOURCES['force_length']}; {MODEL_SOURCES['force_velocity']}, c = "
+        f"{sources['moment_arms']}. "
+        f"Hill-type muscles ({sources['force_length']}; {sources['force_velocity']}, c = "
         f"{v('model.force_velocity.c', fv['c'])}, v0 = {v('model.force_velocity.v0_L0_per_s', fv['v0_L0_per_s'])} L0/s; "
         f"eccentric branch {v('model.force_velocity.eccentric', fv['eccentric'])}); parameters from "
-        f"{MODEL_SOURCES['muscles']}:")
+        f"{sources['muscles']}:")
         + "<table><thead><tr><th>muscle</th><th>F0 (N)</th><th>L0 (m)</th><th>L_ts (m)</th><th>pennation (deg)</th>"
         "<th>L_mt at 0 deg (m)</th></tr></thead><tbody>" + rows + "</tbody></table>")
     slsqp = solvers.get("slsqp", {})
@@ -120,6 +151,49 @@ def methods_html(cohort: Mapping[str, Any], emg: Mapping[str, Any], model: Mappi
         f"paper's method) starts from a = {v('solvers.slsqp.start', slsqp.get('start'))} with ftol "
         f"{slsqp.get('ftol')} and is local."))
     return "\n".join(parts)
+
+
+_MUSCLE_KEYS = ("max_isometric_force_N", "optimal_fibre_length_m", "tendon_slack_length_m", "pennation_deg",
+                "mt_length_at_0_m")
+
+
+def _muscle_rows(model: Mapping[str, Any]) -> list[str]:
+    """One table row per active muscle, or per head for muscles given by heads; a value the
+    configuration does not give (e.g. L_mt with tabulated geometry) is left blank."""
+    rows = []
+    for name, params in model["muscles"].items():
+        if name not in model["active_muscles"]:
+            continue
+        heads = params.get("heads") or {name: params}
+        for head, values in heads.items():
+            label = name if head == name else f"{name} ({head})"
+            cells = "".join(f"<td>{values[k]:g}</td>" if isinstance(values.get(k), (int, float)) else "<td></td>"
+                            for k in _MUSCLE_KEYS)
+            rows.append(f"<tr><td>{html.escape(label)}</td>{cells}</tr>")
+    return rows
+
+
+def _gain(cohort: Mapping[str, Any], uncal: Sequence[str], n_exports: int, v: Any) -> str:
+    text = gain_text(cohort, uncal, n_exports)
+    gain = str(cohort.get("gain"))
+    return text.replace(f"ExG gain {gain}", f"ExG gain {v('cohort.gain', gain)}", 1) if uncal else text
+
+
+def _cycles_text(cohort: Mapping[str, Any], emg: Mapping[str, Any], segmentation: pd.DataFrame | None,
+                 v: Any) -> str:
+    """How the task trials were cut: the configured cycles, or (periods from events, estimated or
+    per-participant methods) a pointer to the segmentation table."""
+    configured = segmentation is None or (
+        set(segmentation["period_source"].astype(str)) <= {"configured"}
+        and set(segmentation["method"].astype(str)) <= {str(cohort.get("segmentation"))})
+    if configured:
+        return (f"Task trials were cut into {v('emg.n_cycles', emg.get('n_cycles'))} cycles of "
+                f"{v('emg.cycle_period_s', emg.get('cycle_period_s'))} s by "
+                f"{v('cohort.segmentation', cohort.get('segmentation'))} segmentation")
+    methods = ", ".join(sorted(set(segmentation["method"].astype(str))))
+    return (f"Task trials were cut into cycles by {v('segmentation.method', methods)} segmentation with each "
+            "participant's period (from events, configured, or estimated from the data; see the segmentation "
+            "paragraph under Data quality)")
 
 
 def provenance_html(versions: Mapping[str, str], checksums: Sequence[Mapping[str, str]]) -> str:
@@ -167,10 +241,16 @@ def certification_summary(activations: pd.DataFrame, method: str = "global") -> 
 
 
 def repeated_measures_html(method: str, n_participants: int) -> str:
-    """Why the criteria are compared the way ``comparison.repeated_measures`` says."""
+    """Why the criteria are compared the way ``comparison.repeated_measures`` says; below 3 participants
+    that the tests cannot be run (both need >= 3 with complete data; the table's notes say so)."""
+    if n_participants < 3:
+        return _p(f"Criteria are not compared across participants: with {plural(n_participants, 'participant')} "
+                  f"the repeated-measures {'tests' if method == 'friedman' else 'model'} ("
+                  f"{'Friedman, Wilcoxon' if method == 'friedman' else 'MixedLM'}) need at least 3 participants "
+                  "with complete data; the criteria tests table records this for every muscle and metric.")
     why = ("Friedman's test with pairwise Wilcoxon signed-rank tests and Holm correction: the same participants are "
            "measured under every criterion (repeated measures), the metrics are bounded and skewed, and with "
-           f"{n_participants} participants a rank test makes no normality assumption." if method == "friedman" else
+           f"{plural(n_participants, 'participant')} a rank test makes no normality assumption." if method == "friedman" else
            "a linear mixed model (statsmodels MixedLM, metric ~ criterion, random intercept per participant): the "
            "same participants are measured under every criterion, and the model gives effect sizes with their "
            "uncertainty.")
@@ -203,17 +283,24 @@ def limitations_html(cohort: Mapping[str, Any], emg: Mapping[str, Any]) -> str:
 
 
 def model_scaling_html(anthropometrics: Mapping[str, Any], emg_participants: Sequence[str],
-                       exclusions: pd.DataFrame) -> str:
+                       exclusions: pd.DataFrame, n_assumed: int = 0) -> str:
     """Whom the model is scaled to against whose EMG is averaged; says so when they differ (the model
-    rule scales to every row of the participants sheet, the EMG mean holds the usable participants only)."""
+    rule scales to every row of the participants sheet, the EMG mean holds the usable participants only).
+    ``n_assumed``: participants with an assumed height or mass (listed by
+    :func:`~elbowsim.report.cohort_text.anthropometrics_html`)."""
     n_model, n_emg = int(anthropometrics["n_participants"]), len(emg_participants)
     text = (f"Anthropometrics used: cohort mean body mass {anthropometrics['body_mass_kg']:.2f} kg and height "
-            f"{anthropometrics['height_m']:.3f} m over {n_model} participants.")
+            f"{anthropometrics['height_m']:.3f} m over {plural(n_model, 'participant')}.")
+    if n_assumed:
+        text += (f" <strong>{plural(n_assumed, 'participant')} with assumed values</strong> (listed below; "
+                 "not measured).")
     if n_model != n_emg:
         left_out = ", ".join(sorted(map(str, exclusions["participant"]))) or "none listed"
-        text += (f" <strong>The model is scaled to all {n_model} participants of the participants sheet, while "
-                 f"the EMG means hold the {n_emg} participants with usable EMG</strong> (left out of the EMG: "
+        text += (f" <strong>The model is scaled to all {plural(n_model, 'participant')} of the participants sheet, "
+                 f"while the EMG means hold the {plural(n_emg, 'participant')} with usable EMG</strong> (left out "
+                 "of the EMG: "
                  f"{html.escape(left_out)}; see the exclusions table).")
     else:
-        text += " These are the participants whose EMG is averaged."
+        text += (" This is the participant whose EMG is used." if n_emg == 1 else
+                 " These are the participants whose EMG is averaged.")
     return _p(text)

@@ -159,6 +159,22 @@ def plot_predicted_activations(activations: pd.DataFrame, *, method: str = "glob
 
 # ------------------------------------------------------------------------------------------ Fig. 5
 
+def emg_counts(cohort_summary: pd.DataFrame) -> dict[str, int]:
+    """Per muscle of the cohort summary: participants in its mean, the largest ``n_participants`` over
+    its frames (0 without a finite mean; without the column, 2: an old table, mean and SD drawn)."""
+    counts = {}
+    for muscle, rows in cohort_summary.groupby("muscle", sort=False):
+        finite = rows["mean"].notna()
+        if not finite.any():
+            counts[str(muscle)] = 0
+        elif "n_participants" in rows.columns:
+            counts[str(muscle)] = int(rows.loc[finite, "n_participants"].max())
+        else:
+            counts[str(muscle)] = 2
+    return counts
+
+
+# Long: one panel per muscle with the EMG band, mean, predictions, shading and the axis limit.
 def plot_prediction_vs_emg(activations: pd.DataFrame, cohort_summary: pd.DataFrame, *, method: str = "global",
                            criteria: Sequence[str] = ("hill_langmuir_k4", J1),
                            muscles: Sequence[str] | None = None, frames: pd.DataFrame | None = None,
@@ -166,28 +182,53 @@ def plot_prediction_vs_emg(activations: pd.DataFrame, cohort_summary: pd.DataFra
                            limit_y: bool = True) -> Figure:
     """Fig. 5: cohort EMG mean +/- SD (fraction of MVC) with the predictions of ``criteria``, per muscle.
 
-    Gaps, shading of low-capacity frames and the y-axis limit as in :func:`plot_predicted_activations`
-    (the EMG band always stays inside the axis).
+    Every predicted muscle has a panel (default ``muscles``: those of the activations); a muscle without
+    EMG shows the predictions only and says "no EMG" in its title, so nothing is dropped silently. The SD
+    band is drawn only where the mean holds >= 2 participants (``n_participants``); with one participant
+    the line is that participant's mean and the legend says so. When the muscles' EMG comes from
+    different numbers of participants, each title gives its n. Gaps, shading of low-capacity frames and
+    the y-axis limit as in :func:`plot_predicted_activations` (the EMG band always stays inside the axis).
     """
     require_table_columns(cohort_summary, ("time_s", "muscle", "mean", "sd"), "cohort summary")
-    muscle_list = select_muscles(cohort_summary, muscles)
+    require_table_columns(activations, ("criterion", "method", "time_s", "muscle", "activation", "status"),
+                          "activations")
+    muscle_list = select_muscles(activations, muscles)
+    counts = {m: emg_counts(cohort_summary).get(m, 0) for m in muscle_list}
+    recorded = [n for n in counts.values() if n > 0]
+    if not recorded:
+        raise ValueError(f"the cohort summary has no EMG for any of the muscles {muscle_list}; check the "
+                         "cohort's channel_map and the exclusions table")
+    mean_label = "EMG mean" if max(recorded) > 1 else "EMG (one participant)"
     low = _low_capacity(activations, method, frames, low_capacity_fraction)
+    predictions = {name: predicted_activation_table(activations, method=method, criterion=name,
+                                                    min_capacity_fraction=0.0) for name in criteria}
     fig, axes = new_figure(1, len(muscle_list), width=2.6 * len(muscle_list) + 2.4, height=2.8)
     for ax, muscle in zip(axes[0], muscle_list, strict=True):
-        emg = cohort_summary[cohort_summary["muscle"] == muscle].sort_values("time_s")
-        t, mean, sd = (emg[c].to_numpy(dtype=float) for c in ("time_s", "mean", "sd"))
-        ax.fill_between(t, mean - sd, mean + sd, color=EMG_COLOUR, alpha=0.25, linewidth=0, label="EMG ± SD")
-        ax.plot(t, mean, color=EMG_COLOUR, linestyle="--", label="EMG mean")
+        n = counts[muscle]
+        emg_top = 0.0
+        if n:
+            emg = cohort_summary[cohort_summary["muscle"] == muscle].sort_values("time_s")
+            t, mean, sd = (emg[c].to_numpy(dtype=float) for c in ("time_s", "mean", "sd"))
+            if n > 1:
+                ax.fill_between(t, mean - sd, mean + sd, color=EMG_COLOUR, alpha=0.25, linewidth=0,
+                                label="EMG ± SD")
+                emg_top = float(np.nanmax(mean + sd))
+            else:
+                emg_top = float(np.nanmax(mean))
+            ax.plot(t, mean, color=EMG_COLOUR, linestyle="--", label=mean_label)
         lines = []
-        for name in criteria:
-            wide = predicted_activation_table(activations, method=method, criterion=name, min_capacity_fraction=0.0)
+        for name, wide in predictions.items():
             if muscle not in wide.columns:
                 raise ValueError(f"activations lack muscle {muscle!r} for criterion {name!r}")
             ax.plot(wide.index, wide[muscle], color=criterion_colour(name), label=criterion_label(name))
             lines.append((wide[muscle], criterion_colour(name)))
-        emg_top = float(np.nanmax(mean + sd)) if len(mean) else 0.0
         _shade_and_limit(ax, muscle, low, low_capacity_fraction, lines, emg_top, limit_y)
-        ax.set_title(muscle)
+        if not n:
+            ax.set_title(f"{muscle} (no EMG)")
+        elif len(set(recorded)) > 1:
+            ax.set_title(f"{muscle} (n = {n})")
+        else:
+            ax.set_title(muscle)
         ax.set_xlabel("Time (s)")
     axes[0, 0].set_ylabel("Activation / EMG (fraction of MVC)")
     _figure_legend(fig, axes)

@@ -19,9 +19,10 @@ REPORTED_PACKAGES = ("elbowsim", "numpy", "scipy", "pandas", "cvxpy", "clarabel"
 
 
 def execute_notebook(source: Path, output: Path, parameters: Mapping[str, Any], *, kernel: str,
-                     timeout_s: int, cwd: Path | None = None) -> None:
+                     timeout_s: int, cwd: Path | None = None) -> list[tuple[int, str]]:
     """Run a jupytext (percent .py) or .ipynb notebook with papermill; ``output`` is the executed copy,
-    normalised by :func:`normalise_notebook` (paths relative to ``cwd``)."""
+    without the cells' stderr output (:func:`pop_stderr`, returned for the rule's log) and normalised by
+    :func:`normalise_notebook` (paths relative to ``cwd``)."""
     import papermill
 
     source, output = Path(source), Path(output)
@@ -36,9 +37,31 @@ def execute_notebook(source: Path, output: Path, parameters: Mapping[str, Any], 
                                    execution_timeout=timeout_s, cwd=str(cwd) if cwd else None,
                                    progress_bar=False, log_output=True)
     executed = nbformat.read(partial, as_version=4)
+    stderr = pop_stderr(executed)
     normalise_notebook(executed, cwd)
     nbformat.write(executed, partial)
     partial.replace(output)
+    return stderr
+
+
+def pop_stderr(notebook: nbformat.NotebookNode) -> list[tuple[int, str]]:
+    """Remove every stderr stream output (warnings such as a RuntimeWarning with the environment's paths,
+    library chatter) from the cells, in place; return (cell index, text) for the log. The report shows
+    figures, tables and text only."""
+    removed = []
+    for i, cell in enumerate(notebook.cells):
+        outputs = cell.get("outputs")
+        if not outputs:
+            continue
+        kept = []
+        for out in outputs:
+            if out.get("output_type") == "stream" and out.get("name") == "stderr":
+                text = out.get("text", "")
+                removed.append((i, "".join(text) if isinstance(text, list) else str(text)))
+            else:
+                kept.append(out)
+        cell["outputs"] = kept
+    return removed
 
 
 # Per-run values papermill and the kernel write into a notebook (wall times, temporary paths).
@@ -103,11 +126,21 @@ def render_html(notebook_path: Path, html_path: Path) -> None:
 
 
 def file_checksums(paths: Iterable[str | Path], root: str | Path | None = None) -> list[dict[str, str]]:
-    """sha256 of each input file, for the report's provenance table; ``file`` relative to ``root`` if given."""
+    """sha256 of each input file, for the report's provenance table, sorted by path.
+
+    ``file`` is the path exactly as given (as configured: relative to the working directory, absolute, or
+    through a symlink; raw data may live anywhere). A relative path is read from ``root`` (default: the
+    current directory); symlinks are followed, so the checksum is that of the data read.
+    """
     rows = []
     for path in sorted(map(str, paths)):
-        digest = hashlib.sha256(Path(path).read_bytes()).hexdigest()
-        rows.append({"file": str(Path(path).relative_to(root)) if root is not None else path, "sha256": digest})
+        source = Path(root) / path if root is not None else Path(path)
+        try:
+            digest = hashlib.sha256(source.read_bytes()).hexdigest()
+        except OSError as error:
+            raise OSError(f"provenance: cannot read input file {path} ({error.strerror or error}); the report "
+                          "lists a checksum of every raw file the cohort's trials sheet names") from error
+        rows.append({"file": path, "sha256": digest})
     return rows
 
 
