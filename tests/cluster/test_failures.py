@@ -35,7 +35,8 @@ def truncate_task_recording(work: Path, participant: str, rows: int = 40) -> Pat
 @pytest.fixture(scope="module")
 def failing_runs(slurm, tmp_path_factory):
     base = tmp_path_factory.mktemp("cluster-failure")
-    local, cluster = copy_repo(base / "local"), copy_repo(base / "cluster")
+    # The uncertainty stage is off: test_cluster.py runs its chunks through SLURM; here it would only add jobs.
+    local, cluster = copy_repo(base / "local", uncertainty="off"), copy_repo(base / "cluster", uncertainty="off")
     for work in (local, cluster):
         truncate_task_recording(work, PARTICIPANT)
     local_run = snakemake(local, "--cores", "2", "--keep-going", check=False)
