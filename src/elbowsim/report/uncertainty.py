@@ -101,12 +101,17 @@ def plot_sobol_indices(indices: pd.DataFrame, *, criteria: Sequence[str] = FIGUR
             ax.set_title(f"{muscle}: {OUTPUT_LABELS.get(output, output)}", fontsize="small")
             ax.set_xticks(x, groups, rotation=45, ha="right", fontsize="x-small")
         axes[i, 0].set_ylabel("Sobol' index")
+    _figure_legend(fig, axes)
+    return fig
+
+
+def _figure_legend(fig: Figure, axes: Any) -> None:
+    """One legend for the figure, each label once, to the right of the panels."""
     seen: dict[str, Any] = {}
     for ax in axes.ravel():
         for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
             seen.setdefault(label, handle)
     fig.legend(list(seen.values()), list(seen.keys()), loc="outside right center", fontsize="small")
-    return fig
 
 
 def plot_spm(curves: pd.DataFrame, *, criteria: Sequence[str] = FIGURE_CRITERIA) -> Figure:
@@ -139,11 +144,7 @@ def plot_spm(curves: pd.DataFrame, *, criteria: Sequence[str] = FIGURE_CRITERIA)
         ax.set_title(muscle)
         ax.set_xlabel("Time (s)")
     axes[0, 0].set_ylabel("t (EMG − prediction)")
-    seen: dict[str, Any] = {}
-    for ax in axes.ravel():
-        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
-            seen.setdefault(label, handle)
-    fig.legend(list(seen.values()), list(seen.keys()), loc="outside right center", fontsize="small")
+    _figure_legend(fig, axes)
     return fig
 
 
