@@ -2,7 +2,11 @@
 
 import json
 
-from elbowsim.io.participants import cohort_model_anthropometrics, resolved_anthropometrics
+from elbowsim.io.participants import (
+    cohort_model_anthropometrics,
+    participant_model_anthropometrics,
+    resolved_anthropometrics,
+)
 from elbowsim.io.sheets import read_participants
 from elbowsim.io.tables import read_table, write_table
 from elbowsim.model.frames import compute_frames
@@ -21,9 +25,7 @@ if participant is None:
 else:
     table = resolved_anthropometrics(people, own["fallback"], sheet=sheet, key=own["fallback_key"],
                                      needed=[participant])
-    row = table[table["participant"] == participant].iloc[0]
-    used = {"n_participants": 1, "height_m": float(row["height_m"]), "height_m_source": row["height_source"],
-            "mass_kg": float(row["mass_kg"]), "mass_kg_source": row["mass_source"]}
+    used = participant_model_anthropometrics(table, participant)
     if own["hand_load_kg"] is not None:  # the participant's own load from the participants sheet
         model = {**model, "anthropometrics": {**model["anthropometrics"], "hand_load_kg": own["hand_load_kg"]}}
 hand_load = float(model["anthropometrics"]["hand_load_kg"])
@@ -39,7 +41,6 @@ with open(snakemake.output.anthropometrics, "w") as fh:
     json.dump({"participant": participant or "all", "n_participants": used["n_participants"],
                "body_mass_kg": used["mass_kg"], "body_mass_source": used["mass_kg_source"],
                "height_m": used["height_m"], "height_source": used["height_m_source"],
-               "n_measured_height": used.get("n_measured_height_m", int(used["height_m_source"] == "measured")),
-               "n_measured_mass": used.get("n_measured_mass_kg", int(used["mass_kg_source"] == "measured")),
+               "n_measured_height": used["n_measured_height_m"], "n_measured_mass": used["n_measured_mass_kg"],
                "hand_load_kg": hand_load}, fh, indent=2)
 log.info("wrote %d rows", len(frames))

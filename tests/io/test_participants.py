@@ -113,3 +113,15 @@ def test_the_cohort_model_with_nothing_measured_takes_the_configured_value_or_re
     with pytest.raises(SheetError, match=f"the cohort-mean model has none; fill the column or set {KEY}.height_m"):
         cohort_model_anthropometrics(resolved_anthropometrics(people, None, sheet="p.csv", key=KEY), sheet="p.csv",
                                      key=KEY)
+
+
+def test_a_participants_own_model_takes_its_resolved_values_and_sources(people):
+    from elbowsim.io.participants import participant_model_anthropometrics
+
+    table = resolved_anthropometrics(people, {"height_m": 1.75, "mass_kg": 70}, sheet="p.csv", key=KEY,
+                                     needed=["P02"])
+    own = participant_model_anthropometrics(table, "P02")
+    assert own == {"n_participants": 1, "height_m": 1.75, "height_m_source": CONFIGURED, "n_measured_height_m": 0,
+                   "mass_kg": 70.0, "mass_kg_source": CONFIGURED, "n_measured_mass_kg": 0}
+    measured = participant_model_anthropometrics(table, "P01")
+    assert measured["height_m_source"] == MEASURED and measured["n_measured_height_m"] == 1

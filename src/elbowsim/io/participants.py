@@ -158,3 +158,15 @@ def cohort_model_anthropometrics(table: pd.DataFrame, *, sheet: str, key: str) -
                              f"fill the column or set {key}.{column} to a value (printed as assumed)")
         out[f"n_measured_{column}"] = len(measured)
     return out
+
+
+def participant_model_anthropometrics(table: pd.DataFrame, participant: str) -> dict[str, Any]:
+    """Mass and height of one participant's own model from the resolved table (measured or assumed), in the
+    form of ``cohort_model_anthropometrics``."""
+    row = table[table["participant"] == participant].iloc[0]
+    out: dict[str, Any] = {"n_participants": 1}
+    for column in ANTHROPOMETRICS:
+        source = row[column.split("_")[0] + "_source"]
+        out[column], out[f"{column}_source"] = float(row[column]), source
+        out[f"n_measured_{column}"] = int(source == MEASURED)
+    return out
