@@ -16,18 +16,20 @@ section = snakemake.params.uncertainty
 
 def gathered(name):
     # A chunk of Sobol' draws only has empty propagation tables; they would turn the columns to object.
+    # The chunks hold every n-th draw (the design deals them in turn): back in draw order.
     tables = [read_table(path) for path in getattr(snakemake.input, name)]
-    return pd.concat([t for t in tables if len(t)] or tables[:1], ignore_index=True)
+    joined = pd.concat([t for t in tables if len(t)] or tables[:1], ignore_index=True)
+    return joined.sort_values("draw", kind="stable", ignore_index=True)
 
 
 activations, metrics, claims, outputs = (gathered(n) for n in ("activations", "metrics", "claims", "outputs"))
 write_table(activation_quantiles(activations), snakemake.output.quantiles)
-write_table(metrics.sort_values("draw", kind="stable"), snakemake.output.draw_metrics)
+write_table(metrics, snakemake.output.draw_metrics)
 write_table(metrics_summary(metrics, read_table(snakemake.input.nominal_metrics)), snakemake.output.metrics_summary)
-write_table(claims.sort_values("draw", kind="stable"), snakemake.output.draw_claims)
+write_table(claims, snakemake.output.draw_claims)
 robustness = claims_robustness(claims, read_table(snakemake.input.nominal_claims))
 write_table(robustness, snakemake.output.robustness)
-write_table(outputs.sort_values("draw", kind="stable"), snakemake.output.outputs)
+write_table(outputs, snakemake.output.outputs)
 sob = section["sobol"]
 if sob["enabled"]:
     factors = model_factors(ModelSettings.from_config(snakemake.params.model), section)

@@ -78,8 +78,12 @@ def test_design_is_seeded_chunked_and_in_the_distributions(config):
     groups = len(set(salib_problem(factors, "kind")["groups"]))
     assert groups == 5
     assert (design["design"] == "propagation").sum() == 3 and (design["design"] == "sobol").sum() == 2 * (groups + 2)
-    assert list(design["chunk"]) == [i // 2 for i in range(len(design))]
-    assert planned_chunks(settings, section) == design["chunk"].nunique()
+    # 17 draws in chunks of at most 2: 9 chunks, dealt in turn, each with at most 2 draws and the three
+    # propagation draws in three chunks.
+    assert list(design["chunk"]) == [i % 9 for i in range(len(design))]
+    assert design["chunk"].value_counts().max() == 2
+    assert design.loc[design["design"] == "propagation", "chunk"].nunique() == 3
+    assert planned_chunks(settings, section) == design["chunk"].nunique() == 9
     ts = design["BIClong.tendon_slack_length"]
     assert ts.between(0.91, 1.09).all() and ts.std() > 0
     other = design_table(factors, {**section, "seed": section["seed"] + 7})

@@ -180,8 +180,10 @@ def sobol_design(factors: Sequence[Factor], base_samples: int, grouping: str, se
 
 def design_table(factors: Sequence[Factor], section: Mapping[str, Any]) -> pd.DataFrame:
     """The run's design: one row per draw (``draw``, ``design`` = propagation | sobol, ``chunk``) and one
-    column per factor. Sobol' rows follow the propagation draws; ``chunk`` numbers blocks of
-    ``uncertainty.chunk_size`` consecutive draws."""
+    column per factor. Sobol' rows follow the propagation draws. The draws are dealt to
+    ``ceil(draws / uncertainty.chunk_size)`` chunks in turn (draw ``i`` to chunk ``i mod chunks``), so
+    that every chunk job has its share of the costlier propagation draws (their metrics and claims) and
+    the jobs take about the same time."""
     seed = int(section["seed"])
     parts = [pd.DataFrame(propagation_design(factors, int(section["n_draws"]), seed),
                           columns=[f.name for f in factors]).assign(design="propagation")]
@@ -191,8 +193,13 @@ def design_table(factors: Sequence[Factor], section: Mapping[str, Any]) -> pd.Da
         parts.append(pd.DataFrame(rows, columns=[f.name for f in factors]).assign(design="sobol"))
     table = pd.concat(parts, ignore_index=True)
     table.insert(0, "draw", np.arange(len(table)))
-    table.insert(1, "chunk", table["draw"] // int(section["chunk_size"]))
+    table.insert(1, "chunk", table["draw"] % n_chunks(len(table), section))
     return table[["draw", "chunk", "design", *[f.name for f in factors]]]
+
+
+def n_chunks(n_draws: int, section: Mapping[str, Any]) -> int:
+    """How many chunks ``n_draws`` draws make: ``ceil(n_draws / uncertainty.chunk_size)``."""
+    return -(-n_draws // int(section["chunk_size"]))
 
 
 def planned_chunks(settings: ModelSettings, section: Mapping[str, Any]) -> int:
@@ -203,4 +210,4 @@ def planned_chunks(settings: ModelSettings, section: Mapping[str, Any]) -> int:
     if sob["enabled"]:
         groups = set(salib_problem(factors, sob["groups"])["groups"])
         total += int(sob["base_samples"]) * (len(groups) + 2)
-    return -(-total // int(section["chunk_size"]))
+    return n_chunks(total, section)
