@@ -134,14 +134,15 @@ def show(fig, name, *, note="", empty="nothing to show"):
     drawn = [ax for ax in fig.axes if ax.get_label() != "<colorbar>"]
     if not drawn:
         fig.text(0.5, 0.5, f"Nothing to show: {empty}", ha="center", va="center")
-    save_figure(fig, figure_dir_path / name, formats=formats, dpi=dpi)
+    saved = save_figure(fig, figure_dir_path / name, formats=formats, dpi=dpi)
+    png = next((path for path in saved if path.suffix == ".png"), None)
     caption = caption_html(captions[name]) if name in captions else ""
     title = caption.split("</strong>")[0].split("<strong>")[-1].rstrip(". ") if "<strong>" in caption else name
     if drawn:
         extra = f"<p class='note'>{note}</p>" if note else ""
         if dropped:
             extra += (f"<p class='empty-panel'>Not drawn, {empty}: {', '.join(dropped)}.</p>")
-        display(HTML(figure_html(f"fig-{name}", title, screen_png(fig), int(fig.get_figwidth() * 100),
+        display(HTML(figure_html(f"fig-{name}", title, screen_png(fig, png, dpi), int(fig.get_figwidth() * 100),
                                  caption + extra)))
     else:
         display(HTML(f"<p class='empty-panel' id='fig-{name}'>{title}: not drawn, {empty}.</p>"))

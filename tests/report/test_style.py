@@ -48,3 +48,42 @@ def test_save_figure_refuses_formats_it_cannot_write_byte_stably(tmp_path):
             save_figure(fig, tmp_path / "x", formats=bad)
     assert not list(tmp_path.iterdir())  # nothing half-written
 
+
+
+def test_every_format_has_the_first_draws_layout_and_the_screen_image_is_the_saved_png_scaled(tmp_path, acts):
+    import io
+
+    import numpy as np
+    from matplotlib.layout_engine import ConstrainedLayoutEngine, PlaceHolderLayoutEngine
+    from PIL import Image, ImageFilter
+
+    from elbowsim.report.style import SCREEN_DPI, screen_png
+
+    apply_style()
+    reference = plot_prediction_vs_emg(acts, cohort_summary())
+    reference.savefig(io.BytesIO(), format="png", dpi=300)  # one draw's constrained layout, as the first format's
+    expected = [ax.get_position().bounds for ax in reference.axes]
+    fig = plot_prediction_vs_emg(acts, cohort_summary())
+    paths = save_figure(fig, tmp_path / "fig5", formats=("png", "svg"), dpi=300)
+    # Frozen after the first format (a placeholder that keeps the positions): the svg solved no new layout.
+    assert isinstance(fig.get_layout_engine(), PlaceHolderLayoutEngine)
+    assert isinstance(reference.get_layout_engine(), ConstrainedLayoutEngine)
+    np.testing.assert_allclose([ax.get_position().bounds for ax in fig.axes], expected, atol=1e-12)
+    scaled = Image.open(io.BytesIO(screen_png(fig, paths[0], 300))).convert("RGB")
+    drawn = Image.open(io.BytesIO(screen_png(reference))).convert("RGB")
+    width, height = round(fig.get_figwidth() * SCREEN_DPI), round(fig.get_figheight() * SCREEN_DPI)
+    assert scaled.size == drawn.size == (width, height)
+    # The same picture: a scaled 300-dpi image differs from one drawn at 150 dpi only in anti-aliasing
+    # and in line widths rounded to other pixels (measured: correlation 0.958 of the blurred darkness).
+    def ink(image: Image.Image) -> np.ndarray:  # darkness, blurred over 2 px: the picture, not its anti-aliasing
+        return 255.0 - np.asarray(image.convert("L").filter(ImageFilter.GaussianBlur(2)), dtype=float)
+
+    def correlation(a: Image.Image, b: Image.Image) -> float:
+        return float(np.corrcoef(ink(a).ravel(), ink(b).ravel())[0, 1])
+
+    assert correlation(scaled, drawn) > 0.9
+    # A figure drawn with another layout would not match: shift one axes and compare.
+    fig.axes[0].set_position([0.5, 0.5, 0.3, 0.3])
+    fig.savefig(tmp_path / "moved.png", dpi=300)
+    moved = Image.open(io.BytesIO(screen_png(fig, tmp_path / "moved.png", 300))).convert("RGB")
+    assert correlation(moved, drawn) < 0.8

@@ -18,6 +18,7 @@ import matplotlib
 import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
+from matplotlib.layout_engine import PlaceHolderLayoutEngine
 
 from elbowsim.compare.tables import J1, MIN_CAPACITY_FRACTION
 
@@ -112,6 +113,9 @@ def save_figure(fig: Figure, path_stem: str | Path, formats: Sequence[str] = ("p
 
     No dates are embedded unless SOURCE_DATE_EPOCH is set (then that date is used), so two runs give
     byte-identical files. Only :data:`FORMATS` have their metadata fixed here, so no other is written.
+    The layout (constrained) is computed by the first format's draw and then frozen: every format shows
+    the same layout, and the later draws do not solve it again (a third of a figure's draw). A figure
+    saved is finished: draw nothing more on it.
     """
     if isinstance(formats, str) or not formats or any(f not in FORMATS for f in formats):
         raise ValueError(f"save_figure: formats must be a non-empty list drawn from {list(FORMATS)} (the ones "
@@ -124,19 +128,28 @@ def save_figure(fig: Figure, path_stem: str | Path, formats: Sequence[str] = ("p
             path = stem.with_name(stem.name + "." + fmt)
             fig.savefig(path, format=fmt, dpi=dpi, metadata=_metadata(fmt))
             paths.append(path)
+            if not isinstance(fig.get_layout_engine(), type(None) | PlaceHolderLayoutEngine):
+                fig.set_layout_engine("none")
     return paths
 
 
-def screen_png(fig: Figure) -> bytes:
+def screen_png(fig: Figure, rendered: Path | None = None, rendered_dpi: float | None = None) -> bytes:
     """``fig`` as a compressed PNG for the report page (:data:`SCREEN_DPI`, a palette of
-    :data:`SCREEN_COLOURS` colours, no metadata): the same bytes on every run."""
+    :data:`SCREEN_COLOURS` colours, no metadata): the same bytes on every run. With ``rendered``, a PNG
+    of ``fig`` that :func:`save_figure` wrote at ``rendered_dpi`` >= :data:`SCREEN_DPI`, that image is
+    scaled down (Lanczos) instead of drawing the figure again."""
     import io
 
     from PIL import Image
 
-    raw = io.BytesIO()
-    fig.savefig(raw, format="png", dpi=SCREEN_DPI, metadata={"Software": None})
-    image = Image.open(io.BytesIO(raw.getvalue())).convert("RGB")
+    if rendered is not None and rendered_dpi is not None and rendered_dpi >= SCREEN_DPI:
+        with Image.open(rendered) as big:
+            width, height = (round(fig.get_figwidth() * SCREEN_DPI), round(fig.get_figheight() * SCREEN_DPI))
+            image = big.convert("RGB").resize((width, height), Image.Resampling.LANCZOS)
+    else:
+        raw = io.BytesIO()
+        fig.savefig(raw, format="png", dpi=SCREEN_DPI, metadata={"Software": None})
+        image = Image.open(io.BytesIO(raw.getvalue())).convert("RGB")
     palette = image.quantize(colors=SCREEN_COLOURS, method=Image.Quantize.MEDIANCUT, dither=Image.Dither.NONE)
     out = io.BytesIO()
     palette.save(out, format="PNG", optimize=True)
