@@ -33,6 +33,10 @@ figure = plot_conditions(predictions, cohort_summaries, method=options["method"]
 save_figure(figure, Path(snakemake.output.figure).with_suffix(""), formats=("png",))
 page_dir = str(Path(snakemake.output.page).parent)
 csv_dir = str(Path(snakemake.output.tests).parent)
+held_out = {"summary": read_table(snakemake.input.out_of_condition),
+            "tests": read_table(snakemake.input.out_of_condition_tests)} \
+    if "out_of_condition" in snakemake.input.keys() else None
 Path(snakemake.output.page).write_text(conditions_page(snakemake.wildcards.cohort, cohorts, figure, versus, tests,
-                                                       csv_dir=csv_dir, report_dir=page_dir))
+                                                       csv_dir=csv_dir, report_dir=page_dir,
+                                                       out_of_condition=held_out))
 log.info("conditions %s compared within participants: %d test rows", names, len(tests))

@@ -69,6 +69,16 @@ def condition_files(cohort, name):
     return [f"results/{c}/{name}" for c in conditions_of(cohort)]
 
 
+def out_of_condition_inputs(wildcards):
+    """The leave-one-condition-out tables of a cohort with conditions (empty without the inference stage)."""
+    if not config["inference"]["enabled"]:
+        return {}
+    return {
+        "out_of_condition": f"results/{wildcards.cohort}/conditions/out_of_condition_summary.csv",
+        "out_of_condition_tests": f"results/{wildcards.cohort}/conditions/out_of_condition_tests.csv",
+    }
+
+
 def model_of(cohort):
     """The model block of a cohort: a condition's merged block, else the configured one."""
     return cohort_config(cohort).get("model") or config["model"]

@@ -47,6 +47,8 @@ rule compare:
 # participants, and each condition's prediction against its EMG (report/<cohort>/conditions.html).
 rule conditions:
     input:
+        # With the inference stage: leave-one-condition-out (inference_conditions), shown on the page.
+        unpack(out_of_condition_inputs),
         summaries=lambda wc: condition_files(wc.cohort, "emg/summary.csv"),
         cohort_summaries=lambda wc: condition_files(wc.cohort, "emg/cohort_summary.csv"),
         metrics=lambda wc: condition_files(wc.cohort, "comparison/metrics.csv"),

@@ -18,7 +18,8 @@ import numpy as np
 import pandas as pd
 
 from elbowsim.compare.ceiling import ceiling_tables
-from elbowsim.compare.inverse import Curves, family_indices, fit_sums, fit_tables
+from elbowsim.compare.inverse import Curves, family_indices, fit_sums, fit_tables, participants_emg
+from elbowsim.compare.out_of_condition import predictions_table
 from elbowsim.compare.out_of_sample import FITTED, leave_one_participant_out, out_of_sample_summary
 from elbowsim.compare.statistics import criteria_tests
 from elbowsim.compare.tables import (
@@ -27,7 +28,6 @@ from elbowsim.compare.tables import (
     check_same_times,
     criterion_order,
     determined_rows,
-    emg_wide,
     low_capacity_table,
     predicted_activation_table,
     require_columns,
@@ -39,7 +39,7 @@ from elbowsim.optimise.solve import solve
 
 # The tables the stage writes, in the order of the rule's outputs.
 STAGE_TABLES = ("fit", "profile", "grid_solver", "out_of_sample", "out_of_sample_summary", "out_of_sample_tests",
-                "ceiling", "ceiling_summary")
+                "ceiling", "ceiling_summary", "predictions")
 # The family fitted: the configured default Hill-Langmuir criterion (corrected form, half-saturation 0.5,
 # total force), whose label is hill_langmuir_k<k>.
 FAMILY_LABEL = re.compile(r"hill_langmuir_k(\d+(?:\.\d+)?)")
@@ -130,18 +130,12 @@ def build_curves(activations: pd.DataFrame, grid: pd.DataFrame, summary: pd.Data
             time_s = wide.index.to_numpy(dtype=float)
         check_same_times(time_s, wide.index.to_numpy(dtype=float), f"grid solve {label}")
         predicted.append(wide.to_numpy(dtype=float))
-    sources = [(c, None) for c in configured] + [(c, None) for c in grid_labels]
-    people = sorted(map(str, summary["participant"].unique()))
-    emg = []
-    for pid in people:
-        wide = emg_wide(summary[summary["participant"].astype(str) == pid], f"EMG summary (participant {pid})")
-        check_same_times(time_s, wide.index.to_numpy(dtype=float), f"EMG summary (participant {pid})")
-        emg.append(wide.reindex(columns=list(muscles)).to_numpy(dtype=float))
-    labels = tuple(label for label, _ in sources)
+    people, emg = participants_emg(summary, time_s, muscles)
+    labels = (*configured, *grid_labels)
     return Curves(time_s=time_s, muscles=tuple(muscles), labels=labels,
                   k=np.array([family_k(label) for label in labels]),
                   predicted=as_envelope(np.array(predicted), time_s, rms_window_s),
-                  participants=tuple(people), emg=np.array(emg))
+                  participants=people, emg=emg)
 
 
 def inference_stage(activations: pd.DataFrame, frames: pd.DataFrame, summary: pd.DataFrame, *,
@@ -180,4 +174,6 @@ def inference_stage(activations: pd.DataFrame, frames: pd.DataFrame, summary: pd
         ceiling, ceiling_summary = ceiling_tables(curves, frames, muscles, activation, settings["ceiling"], delays)
     return {"fit": fit, "profile": profile, "grid_solver": grid_info, "out_of_sample": held,
             "out_of_sample_summary": summary, "out_of_sample_tests": tests,
-            "ceiling": ceiling, "ceiling_summary": ceiling_summary}
+            "ceiling": ceiling, "ceiling_summary": ceiling_summary,
+            # What was fitted, for the conditions' leave-one-condition-out (elbowsim.compare.out_of_condition).
+            "predictions": predictions_table(curves, [curves.labels[i] for i in configured])}

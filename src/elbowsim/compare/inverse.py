@@ -30,6 +30,8 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from elbowsim.compare.tables import SUMMARY_COLUMNS, check_same_times, emg_wide, require_columns
+
 # Residual autocorrelations are capped here, so that n_eff stays >= n / 399 (a flat residual would give 0).
 MAX_RHO = 0.995
 
@@ -64,6 +66,19 @@ class FitSums:
         gain = np.where(saa > 0, np.maximum(sea, 0.0) / np.where(saa > 0, saa, 1.0), 0.0)
         sse = np.maximum(see - 2 * gain * sea + gain * gain * saa, 0.0)
         return gain, sse, n
+
+
+def participants_emg(summary: pd.DataFrame, time_s: np.ndarray,
+                     muscles: Sequence[str]) -> tuple[tuple[str, ...], np.ndarray]:
+    """(participants in id order, their mean EMG as participants x frames x muscles; NaN where not recorded)."""
+    require_columns(summary, SUMMARY_COLUMNS, "EMG summary")
+    people = sorted(map(str, summary["participant"].unique()))
+    emg = []
+    for pid in people:
+        wide = emg_wide(summary[summary["participant"].astype(str) == pid], f"EMG summary (participant {pid})")
+        check_same_times(time_s, wide.index.to_numpy(dtype=float), f"EMG summary (participant {pid})")
+        emg.append(wide.reindex(columns=list(muscles)).to_numpy(dtype=float))
+    return tuple(people), np.array(emg)
 
 
 def shifted_later(values: np.ndarray, time_s: np.ndarray, delays_s: np.ndarray) -> np.ndarray:

@@ -24,8 +24,10 @@ def _train_weights(p: int) -> np.ndarray:
     return 1.0 - np.eye(p)
 
 
-def _held_out_rows(curves: Curves, held: int, criterion: int, delay_s: float, gain: float,
-                   label: str) -> list[dict]:
+def held_out_rows(curves: Curves, held: int, criterion: int, delay_s: float, gain: float,
+                  label: str) -> list[dict]:
+    """Participant ``held``'s rows (one per muscle with EMG): ``criterion``'s prediction times ``gain``
+    against the EMG shifted later by ``delay_s``, labelled ``label``."""
     e = shifted_later(curves.emg[held], curves.time_s, np.array([delay_s]))[0]
     pred = gain * curves.predicted[criterion]
     rows = []
@@ -54,13 +56,13 @@ def leave_one_participant_out(curves: Curves, sums: FitSums, fixed: list[int], f
             j = int(best[held] % d)
             train = weights[held] > 0
             g = float(gain[train, c, j].mean())
-            rows += _held_out_rows(curves, held, c, float(sums.delays_s[j]), g, curves.labels[c])
+            rows += held_out_rows(curves, held, c, float(sums.delays_s[j]), g, curves.labels[c])
     best, _ = pooled_fit(sse[:, family], n[:, family], weights)
     for held in range(p):
         c, j = int(family[best[held] // d]), int(best[held] % d)
         train = weights[held] > 0
         g = float(gain[train, c, j].mean())
-        rows += _held_out_rows(curves, held, c, float(sums.delays_s[j]), g, FITTED)
+        rows += held_out_rows(curves, held, c, float(sums.delays_s[j]), g, FITTED)
     return pd.DataFrame(rows)
 
 

@@ -12,6 +12,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 
 from elbowsim.compare.tables import J1, hill_criterion, predicted_activation_table
+from elbowsim.report.inference import FITTED, fitted_label
 from elbowsim.report.readable import table_html
 from elbowsim.report.style import OKABE_ITO, criterion_label, new_figure, screen_png
 
@@ -61,8 +62,10 @@ def plot_conditions(predictions: Mapping[str, pd.DataFrame], cohort_summaries: M
 
 
 def conditions_page(cohort: str, conditions: Mapping[str, str], figure: Figure, predictions: pd.DataFrame,
-                    tests: pd.DataFrame, *, csv_dir: str, report_dir: str) -> str:
-    """The page: ``conditions`` maps each condition to its condition cohort (its report is linked)."""
+                    tests: pd.DataFrame, *, csv_dir: str, report_dir: str,
+                    out_of_condition: Mapping[str, pd.DataFrame] | None = None) -> str:
+    """The page: ``conditions`` maps each condition to its condition cohort (its report is linked);
+    ``out_of_condition`` the leave-one-condition-out ``summary`` and ``tests`` (with the inference stage)."""
     links = "".join(f"<li><a href='../{html.escape(c)}/index.html'>{html.escape(name)}</a>: figures, tables and "
                     "claims of this condition</li>" for name, c in conditions.items())
     png = base64.b64encode(screen_png(figure)).decode()
@@ -86,5 +89,33 @@ def conditions_page(cohort: str, conditions: Mapping[str, str], figure: Figure, 
                         "peak, the brachioradialis/biceps EMG ratio, each criterion's RMSE against the "
                         "participant's EMG). Estimate: median of the paired differences (b - a).",
                         csv=f"{csv_dir}/tests.csv", report_dir=report_dir),
+             *(out_of_condition_html(out_of_condition, csv_dir=csv_dir, report_dir=report_dir)
+               if out_of_condition is not None else []),
              "</body></html>"]
     return "\n".join(parts)
+
+
+def out_of_condition_html(tables: Mapping[str, pd.DataFrame], *, csv_dir: str, report_dir: str) -> list[str]:
+    """The section "Each condition predicted from the others": the held-out ranking in words, the table of
+    held-out RMSE and r per condition, muscle and criterion, and the test of the criteria."""
+    summary, tests = tables["summary"], tables["tests"]
+    best = summary[summary["rmse_rank"] == 1]
+    words = "; ".join(f"{html.escape(str(r['condition']))}, {html.escape(str(r['muscle']))}: "
+                      f"{html.escape(fitted_label(r['criterion']))} ({r['rmse_mean']:.3f})" for _, r in best.iterrows())
+    shown = pd.DataFrame({"held-out condition": summary["condition"], "muscle": summary["muscle"],
+                          "criterion": summary["criterion"].map(fitted_label),
+                          "participants": summary["n_participants"],
+                          "held-out RMSE (mean)": summary["rmse_mean"], "SD": summary["rmse_sd"],
+                          "held-out r (mean)": summary["pearson_r_mean"], "rank": summary["rmse_rank"]})
+    return ["<h2>Each condition predicted from the others</h2>",
+            "<p>Leave one condition out: every criterion's delay (and, for the fitted k, k itself) is fitted on "
+            "the other conditions, and the held-out condition is predicted by its own model with each "
+            "participant's gain from their other conditions, so no number of the prediction comes from the "
+            f"condition predicted. The lowest held-out RMSE per condition and muscle: {words}. "
+            f"'{fitted_label(FITTED)}' is the k fitted on the other conditions.</p>",
+            table_html(shown, "Held-out RMSE and Pearson r (in the EMG's normalisation) per held-out condition, "
+                       "muscle and criterion: the mean over the participants; rank 1 = lowest RMSE.",
+                       csv=f"{csv_dir}/out_of_condition_summary.csv", report_dir=report_dir),
+            table_html(tests, "The criteria compared on the held-out errors (each participant's RMSE and r "
+                       "averaged over the held-out conditions), as the report's repeated-measures tests.",
+                       csv=f"{csv_dir}/out_of_condition_tests.csv", report_dir=report_dir)]

@@ -12,7 +12,8 @@ from elbowsim.report.style import criterion_label
 FITTED = "fitted_k"
 
 
-def _label(criterion: str) -> str:
+def fitted_label(criterion: str) -> str:
+    """A criterion for people: "fitted k" for the fitted family's k, else the criterion's label."""
     return "fitted k" if criterion == FITTED else criterion_label(criterion)
 
 
@@ -58,7 +59,7 @@ def fit_table(fit: pd.DataFrame) -> pd.DataFrame:
 def out_of_sample_table(summary: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame({
         "muscle": summary["muscle"],
-        "criterion": summary["criterion"].map(_label),
+        "criterion": summary["criterion"].map(fitted_label),
         "held-out RMSE (mean)": summary["rmse_mean"],
         "SD": summary["rmse_sd"],
         "held-out r (mean)": summary["pearson_r_mean"],
@@ -73,7 +74,7 @@ def ceiling_table(ceiling: pd.DataFrame, summary: pd.DataFrame) -> pd.DataFrame:
         part = summary[summary["muscle"] == r["muscle"]]
         best = part.loc[part["rmse_mean"].idxmin()] if len(part) else None
         rows.append({"muscle": r["muscle"], "ceiling RMSE": r["rmse_mean"], "ceiling r": r["pearson_r_mean"],
-                     "best criterion (held out)": _label(best["criterion"]) if best is not None else "",
+                     "best criterion (held out)": fitted_label(best["criterion"]) if best is not None else "",
                      "its RMSE": best["rmse_mean"] if best is not None else np.nan,
                      "gap to the ceiling": (best["rmse_mean"] - r["rmse_mean"]) if best is not None else np.nan,
                      "scale factor (mean)": r["scale_mean"], "delay (ms, mean)": 1000 * r["delay_s_mean"]})
@@ -102,7 +103,7 @@ def findings_html(fit: pd.DataFrame, summary: pd.DataFrame, tests: pd.DataFrame,
     ranking = []
     for muscle, part in summary.groupby("muscle", sort=False):
         order = part.sort_values("rmse_mean")
-        ranking.append(f"{muscle}: " + " &lt; ".join(f"{_label(c)} ({v:.3g})" for c, v in
+        ranking.append(f"{muscle}: " + " &lt; ".join(f"{fitted_label(c)} ({v:.3g})" for c, v in
                                                    zip(order["criterion"], order["rmse_mean"], strict=True)))
     parts.append("<p><strong>Out of sample</strong> (each participant predicted from a fit to the others), mean "
                  "held-out RMSE per muscle, best first: " + "; ".join(ranking) + ".")
