@@ -123,3 +123,25 @@ def test_write_table_round_trips_and_leaves_no_partial(tmp_path):
     assert back["time_s"].iloc[2] == pytest.approx(1 / 3, rel=1e-11)
     assert not list(path.parent.glob("*.partial"))
     assert path.read_bytes().count(b"\r") == 0
+
+
+def test_write_table_writes_the_bytes_of_pandas_float_format(tmp_path):
+    """Floats are formatted ahead of pandas (faster); the file must be what to_csv(float_format) writes."""
+    import numpy as np
+
+    from elbowsim.io.tables import FLOAT_FORMAT
+
+    rng = np.random.default_rng(4)
+    table = pd.DataFrame({
+        "draw": np.arange(6), "name": ["a", "b,c", 'say "x"', "", "line\nbreak", "z"],
+        "x": [0.1, -0.0, np.nan, np.inf, 1e-300, 123456789012.345],
+        "y": rng.normal(size=6) * 10.0 ** rng.integers(-8, 9, 6),
+        "flag": [True, False, True, True, False, False],
+        "maybe": pd.array([1.5, None, 2.0, None, 0.25, 3.0], dtype="Float64"),
+        "f32": np.linspace(0, 1, 6, dtype=np.float32)})
+    table.insert(3, "x_again", table["x"])  # a repeated float column is formatted in its place
+    table.columns = [*table.columns[:3], "x", *table.columns[4:]]  # two columns named x
+    write_table(table, tmp_path / "t.csv")
+    expected = table.to_csv(index=False, float_format=FLOAT_FORMAT, lineterminator="\n")
+    assert (tmp_path / "t.csv").read_text() == expected
+    assert ",0.1," in expected and ",-0," in expected and ",inf," in expected  # the cases the test covers
