@@ -279,8 +279,9 @@ def cohorts_config(work: Path, top: Path) -> tuple[dict[str, Any], Any, Path]:
                           LOADS: loads_block, KNOWN: known}
     config["run_cohorts"] = [*FULL_COHORTS, LINKED, NOBODY, LOADS, KNOWN]
     config["comparison"] = {"opensim_reference": opensim_reference(work)}
-    # The inference stage only where a test reads it (the known-answer cohort's, asked for by name): the demo
-    # and the real runs check its report section; here it would add one job per cohort.
+    # The inference stage only where a test reads it (the known-answer cohort's, and realdata's for R03's own
+    # model, asked for by name): the demo and the real runs check its report section; here it would add one
+    # job per cohort.
     config["inference"] = {"enabled": False}
     return config, realdata, linked_raw
 
@@ -296,7 +297,7 @@ def _cohorts(base: Path) -> CohortsRun:
     targets = [f"report/{c}/index.html" for c in FULL_COHORTS] + [
         f"results/{LINKED}/emg/segmentation.csv", f"results/{LINKED}/emg/summary.csv",
         f"results/{NOBODY}/emg/summary.csv", f"report/{LOADS}/conditions.html",
-        f"results/{KNOWN}/inference/fit.csv"] + [
+        f"results/{KNOWN}/inference/fit.csv", "results/realdata/inference/fit.csv"] + [  # R03's own model
         f"report/{LOADS}@{c}/index.html" for c in LOAD_KG] + [
         f"results/{LOADS}@{c}/uncertainty/chunks/0/activations.csv" for c in LOAD_KG] + [
         "results/realdata/uncertainty/chunks/0/activations.csv"]  # R03's own load in the draws

@@ -73,7 +73,7 @@ def known_answer_emg():
     dummy = pd.DataFrame({"participant": "X", "time_s": np.repeat(t, 3), "muscle": list(MUSCLES) * 201, "mean": 0.0})
     base = build_curves(j1, grid, dummy, frames, MUSCLES, 0.05)
     model = CeilingModel(base, frames, MUSCLES, "shared")
-    prob = model.frames
+    prob = model.models[0]
     a = np.nan_to_num(emg_assisted(prob.coef, prob.rhs, prob.lower, prob.upper,
                                    np.tile([0.2, 0.15, 0.0], (len(t), 1))))
     scale, delay = np.array([0.8, 1.4, 1.0]), np.array([0.03, 0.06, 0.05])

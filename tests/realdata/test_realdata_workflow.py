@@ -265,6 +265,24 @@ def test_the_uncertainty_draws_perturb_the_participants_own_models(run):
     assert (run.work / "results" / MAIN / "uncertainty" / "chunks" / "0" / "activations.csv").exists()
 
 
+def test_the_inference_fits_the_loaded_participant_to_their_own_model(run):
+    """R03 (1 kg) is fitted and held out on their own model's grid of k, the others on the cohort's."""
+    inference = run.work / "results" / MAIN / "inference"
+    grid = pd.read_csv(inference / "grid_solver.csv")
+    assert set(grid["model"]) == {"cohort", "participant R03"} and (grid["status"] == "certified").all()
+    assert grid.groupby("model")["k"].nunique().nunique() == 1  # the same grid of k on both models
+    log = (run.work / "logs" / MAIN / "inference" / "inference.log").read_text()
+    assert "fitted to their own models: R03" in log
+    predictions = pd.read_csv(inference / "predictions.csv", dtype={"model": str})
+    people = sorted(pd.read_csv(run.work / "results" / MAIN / "emg" / "summary.csv")["participant"].astype(str).unique())
+    assert sorted(predictions["model"].unique()) == people  # one prediction per participant
+    k3 = predictions[predictions["criterion"] == "hill_langmuir_k3"].set_index(["model", "time_s"])["biceps"]
+    others = [p for p in people if p != "R03"]
+    # The cohort-model participants share one prediction; R03's (a 1-kg load to hold) is higher.
+    assert all(k3.loc[p].equals(k3.loc[others[0]]) for p in others)
+    assert k3.loc["R03"].mean() > k3.loc[others[0]].mean()
+
+
 def _variant(run: Run, name: str, change) -> dict:
     """The configuration of the two cohorts (config.yaml with their --configfile) changed by ``change``."""
     config = yaml.safe_load(rd.config_yaml(str(run.cohort.raw_dir), FLEXORS_RAW, f"data/sheets/{MAIN}",

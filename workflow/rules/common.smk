@@ -207,6 +207,15 @@ def participant_activation_inputs(wildcards):
     )
 
 
+def participant_frames_inputs(wildcards):
+    """The model frames of the participants' own models (in the order of own_model_participants)."""
+    return expand(
+        "results/{cohort}/model/participants/{participant}/frames.csv",
+        cohort=wildcards.cohort,
+        participant=own_model_participants(wildcards.cohort),
+    )
+
+
 def participant_anthropometrics_inputs(wildcards):
     """The anthropometrics of the participants' own models (in the order of own_model_participants)."""
     return expand(

@@ -11,6 +11,9 @@ rule inference:
         activations="results/{cohort}/optimisation/activations.csv",
         frames="results/{cohort}/model/frames.csv",
         summary="results/{cohort}/emg/summary.csv",
+        # Participants with their own model (own hand load, per-participant scaling) are fitted to it.
+        own_frames=participant_frames_inputs,
+        own_activations=participant_activation_inputs,
     output:
         fit="results/{cohort}/inference/fit.csv",
         profile="results/{cohort}/inference/profile.csv",
@@ -32,6 +35,7 @@ rule inference:
         cpus_per_task=1,
     params:
         inference={k: v for k, v in config["inference"].items() if k != "enabled"},
+        own_participants=lambda wc: own_model_participants(wc.cohort),
         muscles=lambda wc: model_of(wc.cohort)["active_muscles"],
         activation=lambda wc: model_of(wc.cohort)["activation"],
         min_capacity_fraction=config["comparison"]["min_capacity_fraction"],

@@ -66,20 +66,31 @@ def emg_assisted(coef: np.ndarray, rhs: np.ndarray, lower: np.ndarray, upper: np
 
 
 class CeilingModel:
-    """The cohort model's frames for every participant, and the ceiling for given scales and delays."""
+    """Each participant's model frames (the cohort model's, or their own), and the ceiling for given scales
+    and delays."""
 
-    def __init__(self, curves: Curves, frames: pd.DataFrame, muscles: Sequence[str], activation: str) -> None:
+    def __init__(self, curves: Curves, frames: pd.DataFrame | Sequence[pd.DataFrame], muscles: Sequence[str],
+                 activation: str) -> None:
         if activation != "shared":
             raise ValueError("the EMG-informed ceiling needs model.activation: shared (one activation per "
                              "muscle, as the EMG has); per_head is not supported")
-        problem = Problem.from_frames(frames, muscles=list(muscles), activation=activation)
-        fa = build_frame_arrays(problem.moment_arm_m, problem.active_capacity_N, problem.passive_force_N,
-                                problem.max_isometric_force_N, problem.required_moment_Nm, problem.lower,
-                                problem.upper)
-        self.curves, self.frames = curves, fa
-        self.feasible = shortfall_Nm(fa) == 0
-        # Frames where the criteria are determined (the same mask as the metrics): any criterion's finite rows.
-        self.determined = np.isfinite(curves.predicted).any(axis=0)
+        per = [frames] * len(curves.participants) if isinstance(frames, pd.DataFrame) else list(frames)
+        if len(per) != len(curves.participants):
+            raise ValueError(f"the ceiling needs one model's frames per participant ({len(curves.participants)}), "
+                             f"got {len(per)}")
+        arrays: dict[int, Any] = {}
+        for table in per:  # each distinct model once
+            if id(table) not in arrays:
+                problem = Problem.from_frames(table, muscles=list(muscles), activation=activation)
+                arrays[id(table)] = build_frame_arrays(problem.moment_arm_m, problem.active_capacity_N,
+                                                       problem.passive_force_N, problem.max_isometric_force_N,
+                                                       problem.required_moment_Nm, problem.lower, problem.upper)
+        self.curves = curves
+        self.models = [arrays[id(table)] for table in per]  # per participant
+        self.feasible = np.array([shortfall_Nm(fa) == 0 for fa in self.models])  # participants x frames
+        # Frames where the criteria are determined (the same mask as the metrics): any criterion's finite
+        # rows, per participant (participants x frames x muscles).
+        self.determined = np.array([np.isfinite(curves.of(i)).any(axis=0) for i in range(len(curves.participants))])
 
     def targets(self, participants: np.ndarray, scale: np.ndarray, delay_s: np.ndarray) -> np.ndarray:
         """s e(t - d) per participant x frame x muscle (target 0 where a muscle has no EMG)."""
@@ -99,18 +110,18 @@ class CeilingModel:
         observed = target / scale[None, None, :]
         p, n, m = target.shape
         tgt = np.where(np.isfinite(target), target, 0.0).reshape(p * n, m)
-        fa = self.frames
-        a = emg_assisted(np.tile(fa.coef, (p, 1)), np.tile(fa.rhs, p), np.tile(fa.lower, (p, 1)),
-                         np.tile(fa.upper, (p, 1)), tgt)
+        fas = [self.models[i] for i in participants]
+        a = emg_assisted(np.concatenate([fa.coef for fa in fas]), np.concatenate([fa.rhs for fa in fas]),
+                         np.concatenate([fa.lower for fa in fas]), np.concatenate([fa.upper for fa in fas]), tgt)
         a = a.reshape(p, n, m)
-        a[:, ~self.feasible] = np.nan
+        a[~self.feasible[participants]] = np.nan
         return a, observed
 
     def loss(self, participants: np.ndarray, scale: np.ndarray, delay_s: np.ndarray) -> float:
         """Mean squared error of a / s against the EMG over the determined samples."""
         a, observed = self.solve(participants, scale, delay_s)
         err = a / scale[None, None, :] - observed
-        ok = np.isfinite(err) & self.determined[None]
+        ok = np.isfinite(err) & self.determined[participants]
         return float(np.mean(err[ok] ** 2)) if ok.any() else float("inf")
 
 
@@ -157,10 +168,12 @@ def calibrate(model: CeilingModel, participants: np.ndarray, scale_bounds: tuple
 
 
 # Long: the two folds, then one row per held-out participant and muscle, then the summary per muscle.
-def ceiling_tables(curves: Curves, frames: pd.DataFrame, muscles: Sequence[str], activation: str,
+def ceiling_tables(curves: Curves, frames: pd.DataFrame | Sequence[pd.DataFrame], muscles: Sequence[str],
+                   activation: str,
                    settings: Mapping[str, Any], delays: np.ndarray) -> tuple[pd.DataFrame, pd.DataFrame]:
     """(per participant and muscle, per muscle) tables of the ceiling, each participant reported with the
-    scales and delays calibrated on the other fold."""
+    scales and delays calibrated on the other fold; ``frames``: the cohort model's, or one model's frames
+    per participant (in the curves' order)."""
     model = CeilingModel(curves, frames, muscles, activation)
     p = len(curves.participants)
     if p < 2:
@@ -177,7 +190,7 @@ def ceiling_tables(curves: Curves, frames: pd.DataFrame, muscles: Sequence[str],
         for r, held in enumerate(report):
             for j, muscle in enumerate(curves.muscles):
                 has_emg = np.isfinite(curves.emg[held, :, j]).any()
-                pred = np.where(model.determined[:, j], a[r, :, j], np.nan)
+                pred = np.where(model.determined[held, :, j], a[r, :, j], np.nan)
                 n, rmse, corr = rmse_and_r(pred / scale[j], observed[r, :, j]) if has_emg else (0, np.nan, np.nan)
                 rows.append({"participant": curves.participants[held], "muscle": muscle,
                              "calibrated_on": " ".join(curves.participants[i] for i in calib),

@@ -87,27 +87,27 @@ def family_k(label: str) -> float:
 
 def as_envelope(predicted: np.ndarray, time_s: np.ndarray, rms_window_s: float) -> np.ndarray:
     """The predicted activations as the EMG chain would see them: the centred moving RMS over
-    ``rms_window_s`` (criteria x frames x muscles, along the frames; the cycle repeats, so the window wraps).
+    ``rms_window_s`` (... x frames x muscles, along the frames; the cycle repeats, so the window wraps).
     A frame whose window touches an undetermined (NaN) frame becomes NaN: its envelope would carry values
     no fit can trust. ``rms_window_s`` 0 leaves the predictions as they are."""
     dt = float(time_s[1] - time_s[0])
     half = int(round(rms_window_s / dt / 2))
     if half <= 0:
         return predicted
-    body = predicted[:, :-1] if np.allclose(predicted[:, 0], predicted[:, -1], equal_nan=True) else predicted
+    closed = np.allclose(predicted[..., 0, :], predicted[..., -1, :], equal_nan=True)
+    body = predicted[..., :-1, :] if closed else predicted
     sq = body * body
     total = np.zeros_like(sq)
     for shift in range(-half, half + 1):
-        total = total + np.roll(sq, shift, axis=1)
+        total = total + np.roll(sq, shift, axis=-2)
     out = np.sqrt(total / (2 * half + 1))
-    return np.concatenate([out, out[:, :1]], axis=1) if body.shape[1] != predicted.shape[1] else out
+    return np.concatenate([out, out[..., :1, :]], axis=-2) if closed else out
 
 
-def build_curves(activations: pd.DataFrame, grid: pd.DataFrame, summary: pd.DataFrame, frames: pd.DataFrame,
-                 muscles: Sequence[str], min_capacity_fraction: float, rms_window_s: float = 0.0) -> Curves:
-    """The configured criteria (global method) and the grid as one Curves, with the participants' EMG; with
-    ``rms_window_s`` the predictions as envelopes (:func:`as_envelope`)."""
-    require_columns(summary, SUMMARY_COLUMNS, "EMG summary")
+def model_predictions(activations: pd.DataFrame, grid: pd.DataFrame, frames: pd.DataFrame, muscles: Sequence[str],
+                      min_capacity_fraction: float) -> tuple[tuple[str, ...], np.ndarray, np.ndarray]:
+    """One model's configured criteria (global method) then its grid of k: (labels, time_s, determined
+    activations as criteria x frames x muscles, NaN where undetermined)."""
     configured = criterion_order(activations.loc[activations["method"] == "global", "criterion"].unique())
     grid_labels = [c for c in criterion_order(grid["criterion"].unique()) if c not in configured]
     predicted, time_s = [], None
@@ -130,25 +130,66 @@ def build_curves(activations: pd.DataFrame, grid: pd.DataFrame, summary: pd.Data
             time_s = wide.index.to_numpy(dtype=float)
         check_same_times(time_s, wide.index.to_numpy(dtype=float), f"grid solve {label}")
         predicted.append(wide.to_numpy(dtype=float))
+    return (*configured, *grid_labels), time_s, np.array(predicted)
+
+
+def build_curves(activations: pd.DataFrame, grid: pd.DataFrame, summary: pd.DataFrame, frames: pd.DataFrame,
+                 muscles: Sequence[str], min_capacity_fraction: float, rms_window_s: float = 0.0,
+                 own: Mapping[str, tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]] | None = None) -> Curves:
+    """The configured criteria (global method) and the grid as one Curves, with the participants' EMG; with
+    ``rms_window_s`` the predictions as envelopes (:func:`as_envelope`). ``own``: per participant with a
+    model of their own, its (activations, grid, frames); those participants are fitted to their own
+    model's predictions, the others to the cohort model's (``predicted`` is then per participant)."""
+    require_columns(summary, SUMMARY_COLUMNS, "EMG summary")
+    labels, time_s, cohort = model_predictions(activations, grid, frames, muscles, min_capacity_fraction)
     people, emg = participants_emg(summary, time_s, muscles)
-    labels = (*configured, *grid_labels)
+    mine = {p: v for p, v in (own or {}).items() if p in people}
+    predicted = cohort
+    if mine:
+        per = []
+        for pid in people:
+            if pid not in mine:
+                per.append(cohort)
+                continue
+            their_labels, their_t, theirs = model_predictions(*mine[pid], muscles, min_capacity_fraction)
+            if their_labels != labels:
+                raise ValueError(f"participant {pid}'s own model was solved for other criteria ({their_labels}) "
+                                 f"than the cohort model ({labels}); re-run its optimisation")
+            check_same_times(time_s, their_t, f"participant {pid}'s own model")
+            per.append(theirs)
+        predicted = np.array(per)
     return Curves(time_s=time_s, muscles=tuple(muscles), labels=labels,
                   k=np.array([family_k(label) for label in labels]),
-                  predicted=as_envelope(np.array(predicted), time_s, rms_window_s),
+                  predicted=as_envelope(predicted, time_s, rms_window_s),
                   participants=people, emg=emg)
 
 
 def inference_stage(activations: pd.DataFrame, frames: pd.DataFrame, summary: pd.DataFrame, *,
                     settings: Mapping[str, Any], muscles: Sequence[str], activation: str = "shared",
                     min_capacity_fraction: float, repeated_measures: str, alpha: float,
-                    rms_window_s: float = 0.0) -> dict[str, pd.DataFrame]:
+                    rms_window_s: float = 0.0,
+                    own_models: Mapping[str, tuple[pd.DataFrame, pd.DataFrame]] | None = None) -> dict[str, pd.DataFrame]:
     """Every table of the stage (keys: :data:`STAGE_TABLES`); ``settings`` is the config's ``inference``
     block (k_grid, delay_s, confidence_level, bootstrap_resamples, seed, ceiling); ``rms_window_s`` the EMG
-    chain's moving-RMS window (``emg.rms_window_s``), applied to the predictions before they are fitted."""
+    chain's moving-RMS window (``emg.rms_window_s``), applied to the predictions before they are fitted.
+    ``own_models``: per participant with a model of their own (own hand load, per-participant scaling) its
+    (frames, activations); the grid is solved on each, and those participants are fitted, held out and
+    given the ceiling on their own model, never on the cohort's (the comparison stage's rule)."""
     ks = k_grid(**settings["k_grid"])
     delays = delay_grid(settings["delay_s"]["lower"], settings["delay_s"]["upper"], settings["delay_s"]["step"])
     grid, grid_info = solve_grid(frames, muscles, activation, ks)
-    curves = build_curves(activations, grid, summary, frames, muscles, min_capacity_fraction, rms_window_s)
+    infos = [grid_info.assign(model="cohort")]
+    with_emg = set(map(str, summary["participant"].unique()))
+    own: dict[str, tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]] = {}
+    for pid, (own_frames, own_activations) in sorted((own_models or {}).items()):
+        if pid in with_emg:
+            own_grid, own_info = solve_grid(own_frames, muscles, activation, ks)
+            infos.append(own_info.assign(model=f"participant {pid}"))
+            own[pid] = (own_activations, own_grid, own_frames)
+    grid_info = pd.concat(infos, ignore_index=True)
+    grid_info = grid_info[["model", *[c for c in grid_info.columns if c != "model"]]]
+    curves = build_curves(activations, grid, summary, frames, muscles, min_capacity_fraction, rms_window_s,
+                          own=own)
     sums = fit_sums(curves, delays)
     family = family_indices(curves, [HillLangmuir(float(k)).label for k in ks])
     j1 = curves.labels.index(J1) if J1 in curves.labels else None
@@ -171,7 +212,8 @@ def inference_stage(activations: pd.DataFrame, frames: pd.DataFrame, summary: pd
                 if activation != "shared" else f"needs >= 2 participants with EMG, have {len(curves.participants)}")
         ceiling, ceiling_summary = pd.DataFrame({"note": [note]}), pd.DataFrame({"note": [note]})
     else:
-        ceiling, ceiling_summary = ceiling_tables(curves, frames, muscles, activation, settings["ceiling"], delays)
+        models = [own[pid][2] if pid in own else frames for pid in curves.participants]
+        ceiling, ceiling_summary = ceiling_tables(curves, models, muscles, activation, settings["ceiling"], delays)
     return {"fit": fit, "profile": profile, "grid_solver": grid_info, "out_of_sample": held,
             "out_of_sample_summary": summary, "out_of_sample_tests": tests,
             "ceiling": ceiling, "ceiling_summary": ceiling_summary,

@@ -4,7 +4,8 @@ participant's EMG, with its profile (fit against k) and an interval.
 Everything is an array pass over participants x criteria x delays (docs/criteria-inference.md):
 
 - ``predicted`` (criteria x frames x muscles): each criterion's determined activations on the model's
-  frames (NaN where undetermined), from the certified global solver;
+  frames (NaN where undetermined), from the certified global solver; with participants' own models (own
+  hand load, per-participant scaling) one such array per participant, each fitted to their own EMG;
 - ``emg`` (participants x frames x muscles): each participant's mean EMG envelope, shifted later by each
   candidate delay ``d`` (``e(t - d)``: the EMG leads the force it causes), NaN where ``t - d`` is off the
   cycle;
@@ -44,9 +45,20 @@ class Curves:
     muscles: tuple[str, ...]
     labels: tuple[str, ...]  # one per criterion
     k: np.ndarray  # the criterion's Hill coefficient, NaN for a criterion outside the family (J1)
-    predicted: np.ndarray  # criteria x frames x muscles, NaN where undetermined
+    # criteria x frames x muscles (one model for everyone), or participants x criteria x frames x muscles
+    # (each participant's own model: own hand load, per-participant scaling); NaN where undetermined
+    predicted: np.ndarray
     participants: tuple[str, ...]
     emg: np.ndarray  # participants x frames x muscles, NaN where not recorded
+
+    @property
+    def per_participant(self) -> bool:
+        """Whether each participant has a prediction of their own (``predicted`` is 4-D)."""
+        return self.predicted.ndim == 4
+
+    def of(self, participant: int) -> np.ndarray:
+        """The predictions participant ``participant`` (an index) is compared with: criteria x frames x muscles."""
+        return self.predicted[participant] if self.per_participant else self.predicted
 
 
 @dataclass(frozen=True)
@@ -99,7 +111,8 @@ def shifted_later(values: np.ndarray, time_s: np.ndarray, delays_s: np.ndarray) 
 def fit_sums(curves: Curves, delays_s: np.ndarray) -> FitSums:
     """The sums of every (participant, criterion, delay, muscle) fit in one array pass."""
     e = shifted_later(curves.emg, curves.time_s, delays_s)[:, None]  # P x 1 x D x T x M
-    a = curves.predicted[None, :, None]  # 1 x K x 1 x T x M
+    # 1 x K x 1 x T x M, or P x K x 1 x T x M with each participant's own model
+    a = curves.predicted[:, :, None] if curves.per_participant else curves.predicted[None, :, None]
     ok = np.isfinite(e) & np.isfinite(a)
     e0, a0 = np.where(ok, e, 0.0), np.where(ok, a, 0.0)
     return FitSums(np.asarray(delays_s, dtype=float), (e0 * e0).sum(axis=3), (e0 * a0).sum(axis=3),
@@ -128,7 +141,7 @@ def parabolic_vertex(x: np.ndarray, y: np.ndarray, i: int) -> float:
 def residual_rho(curves: Curves, criterion: int, participant: int, delay_s: float, gain: float) -> float:
     """Lag-1 autocorrelation of the residuals ``e(t - d) - g a(t)`` along the frames, pooled over muscles."""
     e = shifted_later(curves.emg[participant], curves.time_s, np.array([delay_s]))[0]
-    r = e - gain * curves.predicted[criterion]
+    r = e - gain * curves.of(participant)[criterion]
     pair = np.isfinite(r[1:]) & np.isfinite(r[:-1])
     r0, r1 = np.where(pair, r[:-1], 0.0), np.where(pair, r[1:], 0.0)
     den = np.sqrt((r0 * r0).sum() * (r1 * r1).sum())

@@ -24,18 +24,23 @@ from elbowsim.compare.out_of_sample import FITTED, held_out_rows
 from elbowsim.compare.statistics import criteria_tests
 from elbowsim.compare.tables import check_same_times, require_columns
 
-# The predictions table of one condition (the inference stage's, one row per criterion and frame).
-PREDICTION_KEYS = ("criterion", "k", "configured", "time_s")
+# The predictions table of one condition (the inference stage's, one row per model, criterion and frame).
+PREDICTION_KEYS = ("model", "criterion", "k", "configured", "time_s")
+COHORT_MODEL = "cohort"
 
 
 def predictions_table(curves: Curves, configured: Sequence[str]) -> pd.DataFrame:
-    """The curves' predictions as a table: ``criterion, k, configured`` (one of the comparison's criteria,
+    """The curves' predictions as a table: ``model`` (``cohort``, or a participant's id where each
+    participant has a model of their own), ``criterion, k, configured`` (one of the comparison's criteria,
     else a grid point of the fitted family), ``time_s`` and one column per muscle (NaN where undetermined)."""
-    c, t, m = curves.predicted.shape
-    table = pd.DataFrame(curves.predicted.reshape(c * t, m), columns=list(curves.muscles))
-    keys = pd.DataFrame({"criterion": np.repeat(curves.labels, t), "k": np.repeat(curves.k, t),
-                         "configured": np.repeat([label in set(configured) for label in curves.labels], t),
-                         "time_s": np.tile(curves.time_s, c)})
+    models = list(curves.participants) if curves.per_participant else [COHORT_MODEL]
+    cube = curves.predicted if curves.per_participant else curves.predicted[None]
+    p, c, t, m = cube.shape
+    table = pd.DataFrame(cube.reshape(p * c * t, m), columns=list(curves.muscles))
+    keys = pd.DataFrame({"model": np.repeat(models, c * t), "criterion": np.tile(np.repeat(curves.labels, t), p),
+                         "k": np.tile(np.repeat(curves.k, t), p),
+                         "configured": np.tile(np.repeat([label in set(configured) for label in curves.labels], t), p),
+                         "time_s": np.tile(curves.time_s, c * p)})
     return pd.concat([keys, table], axis=1)
 
 
@@ -43,15 +48,32 @@ def curves_from_tables(predictions: pd.DataFrame, summary: pd.DataFrame, where: 
     """The Curves of one condition from its predictions table and EMG summary, and its configured criteria."""
     require_columns(predictions, PREDICTION_KEYS, f"{where} predictions")
     muscles = [c for c in predictions.columns if c not in PREDICTION_KEYS]
-    labels = list(dict.fromkeys(predictions["criterion"].astype(str)))
-    parts = [predictions[predictions["criterion"].astype(str) == label] for label in labels]
+    models = list(dict.fromkeys(predictions["model"].astype(str)))
+    first = predictions[predictions["model"].astype(str) == models[0]]
+    labels = list(dict.fromkeys(first["criterion"].astype(str)))
+    parts = [first[first["criterion"].astype(str) == label] for label in labels]
     time_s = parts[0]["time_s"].to_numpy(dtype=float)
-    for label, part in zip(labels, parts, strict=True):
-        check_same_times(time_s, part["time_s"].to_numpy(dtype=float), f"{where} predictions of {label}")
     people, emg = participants_emg(summary, time_s, muscles)
+
+    def cube(model: str) -> np.ndarray:
+        rows = predictions[predictions["model"].astype(str) == model]
+        out = []
+        for label in labels:
+            part = rows[rows["criterion"].astype(str) == label]
+            check_same_times(time_s, part["time_s"].to_numpy(dtype=float), f"{where} predictions of {label} ({model})")
+            out.append(part[muscles].to_numpy(dtype=float))
+        return np.array(out)
+
+    if models == [COHORT_MODEL]:
+        predicted = cube(COHORT_MODEL)
+    else:
+        missing = sorted(set(people) - set(models))
+        if missing:
+            raise ValueError(f"{where} predictions: no model for participants {missing} with EMG; re-run its "
+                             "inference job")
+        predicted = np.array([cube(pid) for pid in people])
     curves = Curves(time_s=time_s, muscles=tuple(muscles), labels=tuple(labels),
-                    k=np.array([float(p["k"].iloc[0]) for p in parts]),
-                    predicted=np.array([p[muscles].to_numpy(dtype=float) for p in parts]),
+                    k=np.array([float(p["k"].iloc[0]) for p in parts]), predicted=predicted,
                     participants=people, emg=emg)
     configured = [label for label, p in zip(labels, parts, strict=True) if bool(p["configured"].iloc[0])]
     return curves, configured

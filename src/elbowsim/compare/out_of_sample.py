@@ -29,7 +29,7 @@ def held_out_rows(curves: Curves, held: int, criterion: int, delay_s: float, gai
     """Participant ``held``'s rows (one per muscle with EMG): ``criterion``'s prediction times ``gain``
     against the EMG shifted later by ``delay_s``, labelled ``label``."""
     e = shifted_later(curves.emg[held], curves.time_s, np.array([delay_s]))[0]
-    pred = gain * curves.predicted[criterion]
+    pred = gain * curves.of(held)[criterion]
     rows = []
     for j, muscle in enumerate(curves.muscles):
         if not np.isfinite(curves.emg[held, :, j]).any():
