@@ -36,9 +36,12 @@ def test_each_conditions_uncertainty_draws_perturb_its_own_model(cohorts_run):
     work = cohorts_run.work
     median = {}
     for condition in LOAD_KG:
-        draws = pd.read_csv(work / f"results/{LOADS}@{condition}/uncertainty/chunks/0/activations.csv")
+        results = work / f"results/{LOADS}@{condition}/uncertainty"
+        draws = pd.read_csv(results / "chunks/0/activations.csv")
         k4 = draws[(draws["criterion"] == "hill_langmuir_k4") & (draws["muscle"] == "biceps")]
-        assert len(k4) >= 16
+        # Chunk 0 holds its share of the propagation draws (the design deals them to the chunks in turn).
+        design = pd.read_csv(results / "design.csv")
+        assert len(k4) == ((design["chunk"] == 0) & (design["design"] == "propagation")).sum() >= 8
         median[condition] = k4.drop(columns=["draw", "criterion", "muscle"]).mean(axis=1).median()
     # The nominal predictions differ by more than 1.5x (the test above); so do the draws' medians.
     assert median["heavy"] > 1.5 * median["light"], median
