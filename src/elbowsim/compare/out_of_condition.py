@@ -103,11 +103,12 @@ def leave_one_condition_out(curves: Mapping[str, Curves], configured: Sequence[s
     unit_participant = np.array([u[1] for u in units])
     weights = np.array([(unit_condition != held).astype(float) for held in names])  # held-out x units
     family = np.array([i for i in np.argsort(first.k, kind="stable") if np.isfinite(first.k[i])], dtype=int)
-    choices = [(first.labels.index(label), label, np.array([first.labels.index(label)])) for label in configured]
+    # Each configured criterion on its own, and the fitted k over the family.
+    choices = [(label, np.array([first.labels.index(label)])) for label in configured]
     if len(family):
-        choices.append((-1, FITTED, family))
+        choices.append((FITTED, family))
     rows: list[dict] = []
-    for _, label, columns in choices:
+    for label, columns in choices:
         best, _ = pooled_fit(sse[:, columns], n[:, columns], weights)
         for h, held in enumerate(names):
             c, j = int(columns[best[h] // d]), int(best[h] % d)

@@ -11,8 +11,9 @@ from collections.abc import Mapping, Sequence
 import pandas as pd
 from matplotlib.figure import Figure
 
+from elbowsim.compare.out_of_sample import FITTED
 from elbowsim.compare.tables import J1, hill_criterion, predicted_activation_table
-from elbowsim.report.inference import FITTED, fitted_label
+from elbowsim.report.inference import fitted_label
 from elbowsim.report.readable import table_html
 from elbowsim.report.style import OKABE_ITO, criterion_label, new_figure, screen_png
 

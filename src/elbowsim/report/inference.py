@@ -7,9 +7,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 
+from elbowsim.compare.out_of_sample import FITTED
 from elbowsim.report.style import criterion_label
-
-FITTED = "fitted_k"
 
 
 def fitted_label(criterion: str) -> str:
