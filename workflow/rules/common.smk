@@ -197,32 +197,30 @@ def per_participant_model(cohort):
     return model_of(cohort)["anthropometrics"]["scaling"] == "per_participant"
 
 
-def participant_activation_inputs(wildcards):
-    """Per-participant model predictions: every participant's with scaling per_participant, else those of
-    the participants with their own hand load (in the order of own_model_participants)."""
+def own_model_files(wildcards, name):
+    """One file per participant with their own model (in the order of own_model_participants), e.g. name
+    'model/participants/{participant}/frames.csv'."""
     return expand(
-        "results/{cohort}/optimisation/participants/{participant}/activations.csv",
+        f"results/{{cohort}}/{name}",
         cohort=wildcards.cohort,
         participant=own_model_participants(wildcards.cohort),
     )
+
+
+def participant_activation_inputs(wildcards):
+    """Per-participant model predictions: every participant's with scaling per_participant, else those of
+    the participants with their own hand load (in the order of own_model_participants)."""
+    return own_model_files(wildcards, "optimisation/participants/{participant}/activations.csv")
 
 
 def participant_frames_inputs(wildcards):
     """The model frames of the participants' own models (in the order of own_model_participants)."""
-    return expand(
-        "results/{cohort}/model/participants/{participant}/frames.csv",
-        cohort=wildcards.cohort,
-        participant=own_model_participants(wildcards.cohort),
-    )
+    return own_model_files(wildcards, "model/participants/{participant}/frames.csv")
 
 
 def participant_anthropometrics_inputs(wildcards):
     """The anthropometrics of the participants' own models (in the order of own_model_participants)."""
-    return expand(
-        "results/{cohort}/model/participants/{participant}/anthropometrics.json",
-        cohort=wildcards.cohort,
-        participant=own_model_participants(wildcards.cohort),
-    )
+    return own_model_files(wildcards, "model/participants/{participant}/anthropometrics.json")
 
 
 def emg_params(wildcards):
