@@ -71,8 +71,10 @@ def _horner(coefficients: np.ndarray, u: np.ndarray) -> np.ndarray:
 
 def _bezier_y_at_x(points: np.ndarray, x: np.ndarray) -> np.ndarray:
     """y at abscissa x inside the segment. x(u) is monotone: eight halvings bracket u, then Newton steps
-    on the power-basis polynomial (a step leaving the bracket halves it instead) until u stops moving
-    (to 1e-15; at most 60 steps). Vectorised over x; the uncertainty stage evaluates many draws at once."""
+    on the power-basis polynomial (a step leaving the bracket halves it instead). Each x stops on its own,
+    when x(u) - x is at rounding level or u moves by at most 1e-15 (at most 60 steps), so its value does
+    not depend on the other x it is evaluated with. Vectorised over x; the uncertainty stage evaluates
+    many draws at once."""
     cx, cy = BERNSTEIN_TO_POWER @ points[:, 0], BERNSTEIN_TO_POWER @ points[:, 1]
     dcx = cx[1:] * np.arange(1, 6)
     lo, hi = np.zeros_like(x), np.ones_like(x)
@@ -81,17 +83,21 @@ def _bezier_y_at_x(points: np.ndarray, x: np.ndarray) -> np.ndarray:
         below = _horner(cx, mid) < x
         lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
     u = 0.5 * (lo + hi)
+    floor = 4.0 * np.finfo(float).eps * np.maximum(np.abs(x), 1.0)  # x(u) - x cannot get below rounding
+    done = np.zeros(x.shape, dtype=bool)
     for _ in range(60):
         f = _horner(cx, u) - x
+        done |= np.abs(f) <= floor
+        if done.all():
+            break
         lo, hi = np.where(f < 0, u, lo), np.where(f < 0, hi, u)
         slope = _horner(dcx, u)
         with np.errstate(divide="ignore", invalid="ignore"):
             step = u - f / slope
-        new = np.where((step > lo) & (step < hi), step, 0.5 * (lo + hi))
-        moved = np.max(np.abs(new - u), initial=0.0)
+        # A step onto the bracket's end is kept: at a root f = 0 makes the step u itself, which is that end.
+        new = np.where(done, u, np.where((step >= lo) & (step <= hi), step, 0.5 * (lo + hi)))
+        done |= np.abs(new - u) <= 1e-15
         u = new
-        if moved <= 1e-15:
-            break
     return _horner(cy, u)
 
 
