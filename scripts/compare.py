@@ -1,7 +1,8 @@
 """Snakemake adapter: metrics, repeated-measures tests, solver comparison, the paper's claims and the
 cohort's prediction (elbowsim.compare.stage)."""
 
-from elbowsim.compare.claims import emg_participant_counts, muscles_with_emg
+from elbowsim.compare.claim_checks import emg_participant_counts
+from elbowsim.compare.claims import muscles_with_emg
 from elbowsim.compare.stage import compare_stage
 from elbowsim.io.tables import read_table, write_table
 from elbowsim.runlog import log_to

@@ -7,7 +7,8 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from elbowsim.compare.claims import emg_participant_counts, muscles_with_emg, paper_claims
+from elbowsim.compare.claim_checks import emg_participant_counts
+from elbowsim.compare.claims import muscles_with_emg, paper_claims
 from elbowsim.compare.metrics import comparison_metrics
 from elbowsim.compare.statistics import criteria_tests
 from tests.compare.helpers import EMG_MEANS, SETTINGS, activation_table, claims_curves, emg_tables

@@ -10,14 +10,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from elbowsim.compare.claims import (
-    J1,
-    KS,
-    CohortEmg,
-    claim_options,
-    claims_from_predictions,
-    claims_testability,
-)
+from elbowsim.compare.claim_checks import KS, CohortEmg, Curves, claim_rows
+from elbowsim.compare.claims import CLAIM_STATEMENTS, J1, claim_options, claims_testability
 from elbowsim.compare.metrics import rmse_and_r, shift_later
 from elbowsim.compare.tables import check_fraction, check_positive, criterion_order, hill_criterion
 from elbowsim.uncertainty.batch import DrawSolutions
@@ -80,7 +74,7 @@ def propagation_tables(ctx: DrawContext, sol: DrawSolutions, emg: pd.DataFrame, 
     """The propagation draws' (batch rows ``rows``, draw ids ``draws``) activations (wide, as
     :func:`~elbowsim.uncertainty.summaries.wide_activations`; NaN where undetermined), metrics (:data:`METRIC_COLUMNS` of :func:`~elbowsim.compare.metrics.compare_curves`,
     criteria in :func:`~elbowsim.compare.tables.criterion_order`) and claims
-    (:func:`~elbowsim.compare.claims.claims_from_predictions`)."""
+    (:func:`~elbowsim.compare.claim_checks.claim_rows`)."""
     t = sol.time_s
     labels = [c.label for c in ctx.criteria]
     act, force = sol.activation[rows], sol.normalised_force[rows]
@@ -109,25 +103,29 @@ def propagation_tables(ctx: DrawContext, sol: DrawSolutions, emg: pd.DataFrame, 
 
 def _claims(ctx: DrawContext, sol: DrawSolutions, act: np.ndarray, force: np.ndarray, metrics: pd.DataFrame,
             draws: np.ndarray, labels: list[str]) -> pd.DataFrame:
+    """Every draw's claims, by :func:`~elbowsim.compare.claim_checks.claim_rows` on its arrays (the code
+    :func:`~elbowsim.compare.claims.claims_from_predictions` runs on tables)."""
     opts = claim_options(**dict(ctx.comparison.get("claims", {})),
                          min_capacity_fraction=float(ctx.comparison["min_capacity_fraction"]))
-    per_draw = {draw: g.assign(level="cohort", method="global") for draw, g in metrics.groupby("draw", sort=False)}
-    first = per_draw[draws[0]] if len(per_draw) else metrics.assign(level="cohort", method="global")
-    why = claims_testability(labels, sol.columns, ctx.cohort_summary, first, method="global",
-                             sharing_muscles=opts["sharing_muscles"])
+    first = metrics[metrics["draw"] == draws[0]] if len(draws) else metrics
+    why = claims_testability(labels, sol.columns, ctx.cohort_summary, first.assign(level="cohort", method="global"),
+                             method="global", sharing_muscles=opts["sharing_muscles"])
     wanted = [name for name in dict.fromkeys([J1, *(hill_criterion(k) for k in KS)]) if name in labels]
-    index = pd.Index(sol.time_s, name="time_s")
-    cohort_emg = CohortEmg.of(ctx.cohort_summary)
-    columns = pd.Index(sol.columns, name="muscle")
-
-    def wide(values: np.ndarray) -> pd.DataFrame:
-        return pd.DataFrame(values.T, index=index, columns=columns)
-
-    tables = []
+    k4 = metrics[metrics["criterion"] == hill_criterion(4)]
+    rmse_k4: dict[Any, dict[str, float]] = {draw: {} for draw in draws}
+    for draw, muscle, rmse in zip(k4["draw"], k4["muscle"], k4["rmse"], strict=True):
+        rmse_k4[draw][str(muscle)] = float(rmse)
+    if not why["C4"] and not all("triceps" in rmse_k4[d] for d in draws):
+        raise ValueError(f"the draws' metrics lack a row for criterion {hill_criterion(4)!r} and muscle 'triceps'")
+    emg, columns = CohortEmg.of(ctx.cohort_summary), tuple(sol.columns)
+    rows = []
     for i, draw in enumerate(draws):
-        pred = {name: wide(act[i, labels.index(name)]) for name in wanted}
-        forces = {name: wide(force[i, labels.index(name)]) for name in wanted} if not why["C1"] else None
-        claims = claims_from_predictions(pred, forces, ctx.cohort_summary, per_draw.get(draw, first), why=why,
-                                         method="global", emg=cohort_emg, **opts)
-        tables.append(claims[["claim", "holds", "value"]].assign(draw=draw))
-    return pd.concat(tables, ignore_index=True)[CHUNK_COLUMNS["claims"]]
+        pred = Curves(sol.time_s, columns, {name: act[i, labels.index(name)] for name in wanted})
+        forces = Curves(sol.time_s, columns, {name: force[i, labels.index(name)] for name in wanted})
+        found = claim_rows(pred, forces, emg, rmse_k4[draw], why=why, **opts)
+        for claim in CLAIM_STATEMENTS:
+            row = found.get(claim)
+            rows.append((draw, claim, pd.NA if row is None else row["holds"], why[claim] if row is None else row["value"]))
+    table = pd.DataFrame(rows, columns=["draw", "claim", "holds", "value"])
+    table["holds"] = table["holds"].astype("boolean")  # NA: not testable
+    return table[CHUNK_COLUMNS["claims"]]
