@@ -3,6 +3,7 @@ correction, Friedman with pairwise Wilcoxon, and a linear mixed model with a lik
 
 from __future__ import annotations
 
+import importlib
 import warnings
 from collections.abc import Sequence
 from itertools import combinations
@@ -10,13 +11,17 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import stats
-from statsmodels.stats.multitest import multipletests
 
 from elbowsim.compare.tables import check_fraction, criterion_order, require_columns
 
 REPEATED_MEASURES = ("friedman", "mixedlm")
 CONFIDENCE = 0.95
+
+
+def _stats() -> Any:
+    """scipy.stats, imported when a test runs: it takes about a second, and most jobs that import this
+    module (through the metrics: the uncertainty chunks, the inference) never run one."""
+    return importlib.import_module("scipy.stats")
 
 
 def pearson_test(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
@@ -27,7 +32,7 @@ def pearson_test(x: np.ndarray, y: np.ndarray) -> tuple[float, float, float]:
     nan = float("nan")
     if len(x) < 3:
         return nan, nan, nan
-    result = stats.pearsonr(x, y)
+    result = _stats().pearsonr(x, y)
     if len(x) < 4:
         return float(result.pvalue), nan, nan
     with np.errstate(divide="ignore"):  # r = +/-1 maps to z = +/-inf and back to a CI of (r, r)
@@ -42,6 +47,8 @@ def holm_adjust(p_values: Sequence[float]) -> np.ndarray:
     out = np.full(p.shape, np.nan)
     finite = np.isfinite(p)
     if finite.any():
+        from statsmodels.stats.multitest import multipletests  # imported when used, as scipy.stats
+
         out[finite] = multipletests(p[finite], method="holm")[1]
     return out
 
@@ -71,7 +78,7 @@ def _friedman_rows(wide: pd.DataFrame, alpha: float, levels: str = "criteria") -
     else:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            chi2, p = stats.friedmanchisquare(*(wide[c].to_numpy() for c in criteria))
+            chi2, p = _stats().friedmanchisquare(*(wide[c].to_numpy() for c in criteria))
         note = "" if np.isfinite(chi2) else f"all {levels} tied within every participant"
     rows.append({**base, "test": "friedman", "criterion_a": "", "criterion_b": "", "statistic": float(chi2),
                  "df": k - 1, "p_value": float(p), "p_holm": float(p), "significant": bool(p < alpha),
@@ -82,7 +89,7 @@ def _friedman_rows(wide: pd.DataFrame, alpha: float, levels: str = "criteria") -
         if np.all(diff == 0):
             stat, pw, pnote = 0.0, 1.0, "identical in every participant"
         else:
-            res = stats.wilcoxon(wide[b].to_numpy(), wide[a].to_numpy())
+            res = _stats().wilcoxon(wide[b].to_numpy(), wide[a].to_numpy())
             stat, pw, pnote = float(res.statistic), float(res.pvalue), ""
         pairs.append({**base, "test": "wilcoxon", "criterion_a": a, "criterion_b": b, "statistic": stat,
                       "df": np.nan, "p_value": pw, "estimate": float(np.median(diff)), "note": pnote})
@@ -124,7 +131,7 @@ def _mixedlm_rows(wide: pd.DataFrame, alpha: float, levels: str = "criteria") ->
                  "note": f"needs >= 3 participants with complete data and >= 2 {levels} (have {n}, {k})"}]
     full, null, note = _mixedlm_fits(wide)
     lr = max(0.0, 2.0 * (full.llf - null.llf))
-    p_lr = float(stats.chi2.sf(lr, k - 1))
+    p_lr = float(_stats().chi2.sf(lr, k - 1))
     rows: list[dict[str, Any]] = [{**base, "test": "mixedlm_lrt", "criterion_a": "", "criterion_b": "",
                                    "statistic": float(lr), "df": k - 1, "p_value": p_lr, "p_holm": p_lr,
                                    "significant": bool(p_lr < alpha), "estimate": np.nan, "note": note}]
