@@ -54,6 +54,9 @@ rule uncertainty_chunk:
         "results/{cohort}/benchmarks/uncertainty_chunk/{chunk}.tsv"
     wildcard_constraints:
         chunk=r"\d+",
+    # The chunks and their summary are the longest chain to the report: run before the jobs that are ready
+    # beside them (compare, inference, SPM), which then fill the cores while the summary runs.
+    priority: 10
     resources:
         mem_mb=1000,
         runtime=30,
@@ -89,6 +92,7 @@ rule uncertainty_summary:
         "logs/{cohort}/uncertainty/summary.log",
     benchmark:
         "results/{cohort}/benchmarks/uncertainty_summary.tsv"
+    priority: 10
     resources:
         mem_mb=1000,
         runtime=10,
