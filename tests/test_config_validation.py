@@ -231,6 +231,13 @@ def test_unknown_key_suggests_the_likely_one(config):
     assert message.endswith("did you mean 'bandpass'?")
 
 
+def test_the_schema_read_by_the_c_parser_is_the_pure_python_parsers():
+    """The schema is read with libyaml's parser for speed (where PyYAML has it); it must be the same
+    document PyYAML's own SafeLoader builds."""
+    with open(SCHEMA_PATH) as fh:
+        assert load_schema() == yaml.load(fh, Loader=yaml.SafeLoader)
+
+
 def test_omitted_keys_take_the_schema_default(config):
     # Keys that the stages used to call "missing" now have schema defaults (config/README.md lists them).
     filled = validate_config(changed(config, "model.motion.duration_s", DELETE))

@@ -31,10 +31,15 @@ class Problem:
 
 # --- the schema ---------------------------------------------------------------------------------------------
 
+# PyYAML's C parser where it was built with libyaml (the wheels are): it reads the schema in about 0.03 s
+# instead of 0.2 s, in every job that imports a module with schema defaults.
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 @functools.cache
 def _load(path: Path) -> dict[str, Any]:
     with open(path) as fh:
-        return yaml.safe_load(fh)
+        return yaml.load(fh, Loader=_SAFE_LOADER)
 
 
 def load_schema(path: Path = SCHEMA_PATH) -> dict[str, Any]:
