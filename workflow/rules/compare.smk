@@ -28,6 +28,8 @@ rule compare:
         "logs/{cohort}/comparison/compare.log",
     benchmark:
         "results/{cohort}/benchmarks/compare.tsv"
+    # The uncertainty summary reads the nominal metrics: with the chunks, on the longest chain to the report.
+    priority: 10
     resources:
         mem_mb=1000,
         runtime=10,

@@ -54,8 +54,8 @@ rule uncertainty_chunk:
         "results/{cohort}/benchmarks/uncertainty_chunk/{chunk}.tsv"
     wildcard_constraints:
         chunk=r"\d+",
-    # The chunks and their summary are the longest chain to the report: run before the jobs that are ready
-    # beside them (compare, inference, SPM), which then fill the cores while the summary runs.
+    # The chunks, compare and the summary are the longest chain to the report: run before the jobs that are
+    # ready beside them (inference, SPM), which then fill the cores while the summary runs.
     priority: 10
     resources:
         mem_mb=1000,
