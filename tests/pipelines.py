@@ -297,6 +297,7 @@ def _cohorts(base: Path) -> CohortsRun:
     targets = [f"report/{c}/index.html" for c in FULL_COHORTS] + [
         f"results/{LINKED}/emg/segmentation.csv", f"results/{LINKED}/emg/summary.csv",
         f"results/{NOBODY}/emg/summary.csv", f"report/{LOADS}/conditions.html",
+        *(f"results/{NOBODY}/emg/participants/{p}/usable.ok" for p in ("P01", "P02")),  # each one's own check
         f"results/{KNOWN}/inference/fit.csv", "results/realdata/inference/fit.csv"] + [  # R03's own model
         f"report/{LOADS}@{c}/index.html" for c in LOAD_KG] + [
         f"results/{LOADS}@{c}/uncertainty/chunks/0/activations.csv" for c in LOAD_KG] + [

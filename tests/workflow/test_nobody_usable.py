@@ -35,6 +35,11 @@ def test_every_participant_excluded_still_writes_the_exclusions_and_qc_tables(co
     # The failing step's own message, as Snakemake shows it, names the tables too.
     output = " ".join((cohorts_run.proc.stdout + cohorts_run.proc.stderr).split())
     assert f"results/{NOBODY}/emg/exclusions.csv" in output
+    # Each participant's own check (emg_participant_usable) fails with the reason, in the output and its log.
+    for participant in ("P01", "P02"):
+        reason = f"participant {participant} of cohort {NOBODY} is unusable and was excluded from the cohort results: "
+        assert reason in output and "non-numeric cell 'abc'" in output.split(reason, 1)[1][:300]
+        assert reason in (work / f"logs/{NOBODY}/emg/{participant}.usable.log").read_text()
     # Nothing else failed: every failed job is this cohort's.
     failed = cohorts_run.failed_outputs()
     assert failed and all(f"/{NOBODY}/" in path for path in failed), failed
