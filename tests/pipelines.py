@@ -283,6 +283,9 @@ def cohorts_config(work: Path, top: Path) -> tuple[dict[str, Any], Any, Path]:
     # model, asked for by name): the demo and the real runs check its report section; here it would add one
     # job per cohort.
     config["inference"] = {"enabled": False}
+    # The EMG stage in batches (the rules emg_participants_<cohort>_<first>_<last>): the other runs use one
+    # job per participant, so both forms run; here one start-up per cohort instead of one per participant.
+    config["participants_per_emg_job"] = 8
     return config, realdata, linked_raw
 
 
