@@ -19,7 +19,6 @@ from pathlib import Path
 
 import numpy as np
 import pandas as pd
-from scipy import signal
 
 from elbowsim.io.recording import DataError
 
@@ -153,6 +152,8 @@ def boundaries_from_events(events: pd.DataFrame, participant: str, trial: str, n
 
 def _smooth(x: np.ndarray, fs: float, period_s: float) -> np.ndarray:
     cutoff = min(SMOOTHING_HARMONICS / period_s, 0.45 * fs)
+    from scipy import signal  # here: the cohort jobs import this module but filter nothing (about 1 s)
+
     sos = signal.butter(2, cutoff, btype="lowpass", fs=fs, output="sos")
     return signal.sosfiltfilt(sos, x)
 
@@ -218,6 +219,8 @@ def boundaries_from_flexion_signal(q: np.ndarray, fs: float, n_cycles: int, peri
     period = period_s * fs
     spread = np.percentile(q, 99) - np.percentile(q, 1)
     # Every flexion stands out by more than half the movement's range; noise and the extension dwell do not.
+    from scipy import signal
+
     peaks, _ = signal.find_peaks(q, distance=max(1, int(0.6 * period)), prominence=0.5 * spread)
     if len(peaks) == 0:
         raise SegmentationError(f"{what}: no flexion found")

@@ -22,7 +22,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy import signal
 
 from elbowsim.emg.cycles import (
     SMOOTHING_HARMONICS,
@@ -55,6 +54,8 @@ def _low_passed(x: np.ndarray, fs: float, shortest_period_s: float) -> tuple[np.
     """The signal low-passed below SMOOTHING_HARMONICS cycle frequencies and decimated: (values, rate)."""
     step = max(1, int(fs // ANALYSIS_RATE_HZ))
     cutoff = min(SMOOTHING_HARMONICS / shortest_period_s, 0.45 * fs / step)
+    from scipy import signal  # imported when used: jobs that only import this module save about 1 s
+
     sos = signal.butter(2, cutoff, btype="lowpass", fs=fs, output="sos")
     return signal.sosfiltfilt(sos, np.asarray(x, dtype=float))[::step], fs / step
 

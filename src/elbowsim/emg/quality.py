@@ -9,7 +9,6 @@ from __future__ import annotations
 from dataclasses import asdict, dataclass
 
 import numpy as np
-from scipy import signal
 
 from elbowsim.emg.policy import QualityPolicy, clipped_samples, runs_of_equal
 from elbowsim.io.device import EXG_VREF_MV
@@ -87,6 +86,8 @@ def mains_power_ratio(raw_mV: np.ndarray, fs: float, mains_hz: float, band_hz: t
     x = np.asarray(raw_mV, dtype=float)
     x = x - x.mean()
     nperseg = min(len(x), int(round(2.0 * fs)))
+    from scipy import signal  # imported when used: jobs that only import this module save about 1 s
+
     freqs, psd = signal.welch(x, fs=fs, nperseg=nperseg)
     in_band = (freqs >= band_hz[0]) & (freqs <= band_hz[1])
     total = float(np.sum(psd[in_band]))
