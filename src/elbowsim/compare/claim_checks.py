@@ -33,11 +33,10 @@ class Curves:
     values: Mapping[str, np.ndarray]
 
     @classmethod
-    def of_tables(cls, tables: Mapping[str, pd.DataFrame], like: pd.DataFrame | None = None) -> Curves:
-        """The wide time_s x column tables as arrays, every table aligned with ``like`` (default: the
-        J1 table if there is one, else the first)."""
-        if like is None:
-            like = tables[J1] if J1 in tables else next(iter(tables.values()))
+    def of_tables(cls, tables: Mapping[str, pd.DataFrame]) -> Curves:
+        """The wide time_s x column tables as arrays, every table aligned with the J1 table if there is
+        one, else with the first."""
+        like = tables[J1] if J1 in tables else next(iter(tables.values()))
 
         def aligned(table: pd.DataFrame) -> np.ndarray:
             same = table.index.equals(like.index) and table.columns.equals(like.columns)
@@ -87,10 +86,10 @@ def _rms(x: np.ndarray) -> float:
     return float(np.sqrt(np.mean(x * x))) if len(x) else float("nan")
 
 
-def _nanmean(x: np.ndarray, axis: int | None = None) -> Any:
+def _nanmean(x: np.ndarray) -> float:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)  # all NaN: NaN, as a table's skipna mean
-        return np.nanmean(x, axis=axis)
+        return float(np.nanmean(x))
 
 
 def _first_max(values: Sequence[float], what: str) -> int:
@@ -187,8 +186,8 @@ def claims_c2_c3(pred: Curves, sharing: Mapping[int, float], sharing_muscles: Se
     flexor load sharing (``sharing``, :func:`flexor_overlap`). The moment-based Falconer-Winter index
     is not reported: the moment constraint fixes the moments almost entirely, so it is the same for every
     k. C3: k = 1 has the highest mean biceps; its brachioradialis never exceeds ``silent_threshold``."""
-    biceps = {k: float(_nanmean(pred.column(hill_criterion(k), "biceps"))) for k in KS}
-    brachio = {k: float(_nanmean(pred.column(hill_criterion(k), "brachioradialis"))) for k in KS}
+    biceps = {k: _nanmean(pred.column(hill_criterion(k), "biceps")) for k in KS}
+    brachio = {k: _nanmean(pred.column(hill_criterion(k), "brachioradialis")) for k in KS}
     holds2 = (min(biceps, key=biceps.get) == 4 and max(brachio, key=brachio.get) == 4
               and max(sharing, key=sharing.get) == 4)
     pair = "+".join(sharing_muscles)
@@ -199,8 +198,7 @@ def claims_c2_c3(pred: Curves, sharing: Mapping[int, float], sharing_muscles: Se
           f"{pair} " + _fmt(sharing),
           "holds": bool(holds2)}
     k1_brachio = pred.column(hill_criterion(1), "brachioradialis")
-    brachio_peak = float(np.nanmax(k1_brachio)) if np.isfinite(k1_brachio).any() or np.isinf(k1_brachio).any() \
-        else float("nan")
+    brachio_peak = float("nan") if np.isnan(k1_brachio).all() else float(np.nanmax(k1_brachio))
     holds3 = max(biceps, key=biceps.get) == 1 and brachio_peak <= silent_threshold
     c3 = {"claim": "C3", "quantity": "among k = 1..4: cycle-mean biceps activation (highest?); peak "
           f"brachioradialis activation at k = 1 (silent if <= {silent_threshold:g})",
@@ -237,8 +235,9 @@ def claim_rows(pred: Curves, force: Curves | None, emg: CohortEmg, rmse_k4: Mapp
                why: Mapping[str, str], mid_range_s: tuple[float, float], little_threshold: float,
                silent_threshold: float, c1_quantity: str, sharing_muscles: Sequence[str],
                min_capacity_fraction: float) -> dict[str, dict[str, Any]]:
-    """Per testable claim (``why[claim]`` empty) its row: ``claim``, ``quantity``, ``value`` (text) and
-    ``holds``. ``force``: for C1; ``rmse_k4``: for C4 (None when C4 is not testable)."""
+    """Per claim of ``why`` (in its order) its row: ``claim``, ``quantity``, ``value`` (text) and ``holds``;
+    a claim that is not testable (``why[claim]`` says why) has that reason as its value and NA. ``force``:
+    for C1; ``rmse_k4``: for C4 (None when C4 is not testable)."""
     little_threshold = check_positive(little_threshold, "little_threshold")
     silent_threshold = check_positive(silent_threshold, "silent_threshold")
     rows: dict[str, dict[str, Any]] = {}
@@ -253,7 +252,7 @@ def claim_rows(pred: Curves, force: Curves | None, emg: CohortEmg, rmse_k4: Mapp
         if rmse_k4 is None:
             raise ValueError("claim C4 needs the cohort RMSE per muscle at k = 4")
         rows["C4"] = claim_c4(pred, emg, rmse_k4, *mid_range_s)
-    return rows
+    return {c: rows.get(c) or {"claim": c, "quantity": "", "value": why[c], "holds": pd.NA} for c in why}
 
 
 def _fmt(values: Mapping[int, float]) -> str:

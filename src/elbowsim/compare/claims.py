@@ -155,16 +155,7 @@ def j1_j2_differences(activations: pd.DataFrame, *, method: str = "global",
     pred = {c: predicted_table(activations, criterion=c, **opts) for c in names}
     force = ({c: predicted_table(activations, criterion=c, value="normalised_force", **opts) for c in names}
              if "normalised_force" in activations.columns else None)
-    return _j1_j2_table(pred, force, ks)
-
-
-def _j1_j2_table(pred: Mapping[str, pd.DataFrame], force: Mapping[str, pd.DataFrame] | None,
-                 ks: Sequence[int]) -> pd.DataFrame:
-    """:func:`j1_j2_differences` of the wide tables of determined activations (``pred``) and normalised
-    forces (``force``; None when the activations have no ``normalised_force``) per criterion."""
-    base = pred[J1]
-    arrays = j1_j2_arrays(Curves.of_tables(pred, base),
-                          Curves.of_tables(force, force[J1]) if force is not None else None, ks)
+    arrays = j1_j2_arrays(Curves.of_tables(pred), Curves.of_tables(force) if force is not None else None, ks)
     return pd.DataFrame(arrays, columns=list(J1_J2_COLUMNS))
 
 
@@ -251,14 +242,13 @@ def claims_from_predictions(pred: Mapping[str, pd.DataFrame], force: Mapping[str
     :func:`claims_testability`: the claims of a model whose tables were built as arrays (the uncertainty
     stage's draws) are the same code's. ``emg``: :meth:`CohortEmg.of` the cohort summary, when the caller has it."""
     curves = Curves.of_tables(pred) if pred else Curves(np.empty(0), (), {})  # no criterion: nothing testable
-    forces = Curves.of_tables(force, force[J1] if J1 in force else None) if force else None
+    forces = Curves.of_tables(force) if force else None
     rows = claim_rows(curves, forces, CohortEmg.of(cohort_summary) if emg is None else emg,
                       None if why["C4"] else cohort_rmse_k4(metrics, method), why=why, mid_range_s=mid_range_s,
                       little_threshold=little_threshold, silent_threshold=silent_threshold,
                       c1_quantity=c1_quantity, sharing_muscles=sharing_muscles,
                       min_capacity_fraction=min_capacity_fraction)
-    return claims_table({c: rows.get(c) or {"claim": c, "quantity": "", "value": why[c], "holds": pd.NA}
-                         for c in CLAIM_STATEMENTS}, method)
+    return claims_table(rows, method)
 
 
 def cohort_rmse_k4(metrics: pd.DataFrame, method: str) -> dict[str, float]:

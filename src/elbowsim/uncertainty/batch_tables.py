@@ -11,7 +11,7 @@ import numpy as np
 import pandas as pd
 
 from elbowsim.compare.claim_checks import KS, CohortEmg, Curves, claim_rows
-from elbowsim.compare.claims import CLAIM_STATEMENTS, J1, claim_options, claims_testability
+from elbowsim.compare.claims import J1, claim_options, claims_testability
 from elbowsim.compare.metrics import rmse_and_r, shift_later
 from elbowsim.compare.tables import check_fraction, check_positive, criterion_order, hill_criterion
 from elbowsim.uncertainty.batch import DrawSolutions
@@ -115,17 +115,13 @@ def _claims(ctx: DrawContext, sol: DrawSolutions, act: np.ndarray, force: np.nda
     rmse_k4: dict[Any, dict[str, float]] = {draw: {} for draw in draws}
     for draw, muscle, rmse in zip(k4["draw"], k4["muscle"], k4["rmse"], strict=True):
         rmse_k4[draw][str(muscle)] = float(rmse)
-    if not why["C4"] and not all("triceps" in rmse_k4[d] for d in draws):
-        raise ValueError(f"the draws' metrics lack a row for criterion {hill_criterion(4)!r} and muscle 'triceps'")
     emg, columns = CohortEmg.of(ctx.cohort_summary), tuple(sol.columns)
     rows = []
     for i, draw in enumerate(draws):
         pred = Curves(sol.time_s, columns, {name: act[i, labels.index(name)] for name in wanted})
         forces = Curves(sol.time_s, columns, {name: force[i, labels.index(name)] for name in wanted})
         found = claim_rows(pred, forces, emg, rmse_k4[draw], why=why, **opts)
-        for claim in CLAIM_STATEMENTS:
-            row = found.get(claim)
-            rows.append((draw, claim, pd.NA if row is None else row["holds"], why[claim] if row is None else row["value"]))
+        rows += [(draw, claim, row["holds"], row["value"]) for claim, row in found.items()]
     table = pd.DataFrame(rows, columns=["draw", "claim", "holds", "value"])
     table["holds"] = table["holds"].astype("boolean")  # NA: not testable
     return table[CHUNK_COLUMNS["claims"]]
