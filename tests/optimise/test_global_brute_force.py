@@ -60,7 +60,7 @@ def _search(cost, c: np.ndarray, b: float, lo: np.ndarray, hi: np.ndarray, solve
     points = GRID if len(free) == 2 else EDGE
     for _ in range(ZOOM_LEVELS + 1):
         axes = [np.linspace(box_lo[d], box_hi[d], points) for d in range(len(free))]
-        mesh = np.array(list(itertools.product(*axes))).reshape(-1, len(free))
+        mesh = np.stack(np.meshgrid(*axes, indexing="ij"), axis=-1).reshape(-1, len(free))  # product order
         a = np.zeros((mesh.shape[0], c.size))
         a[:, free] = mesh
         for i, value in fixed.items():

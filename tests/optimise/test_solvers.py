@@ -64,7 +64,7 @@ def oracle(entry: dict, prob: Problem, rows: np.ndarray, n_grid: int = 35, n_edg
     grid, edge = np.linspace(0, 1, n_grid), np.linspace(0, 1, n_edge)
     for s in range(m):
         others = [i for i in range(m) if i != s]
-        mesh = np.array(list(itertools.product(grid, repeat=len(others)))).reshape(-1, len(others))
+        mesh = np.stack(np.meshgrid(*[grid] * len(others), indexing="ij"), axis=-1).reshape(-1, len(others))
         consider(others, s, np.broadcast_to(mesh, (n, *mesh.shape)))
         for fixed, bound in itertools.product(range(len(others)), (0.0, 1.0)):
             values = np.empty((n, n_edge, len(others)))
