@@ -139,6 +139,12 @@ def _restart(base: Path) -> RestartRun:
 
 REAL_SCENARIO = "config/scenarios/noraxon-real.yaml"
 REAL_RAW = Path("data/raw/noraxon-real")
+# The figures of the runs whose figure files no test reads (the real and the cohorts runs): PNG only, at the
+# report page's resolution (elbowsim.report.style.SCREEN_DPI), so each figure is drawn once. The demo and the
+# restart runs keep the shipped 300-dpi PNG and SVG, which the figure and determinism tests read. The demo's
+# notebook took 11-13 s of CPU so instead of 15-16 s.
+LIGHT_FIGURES = {"figures": {"dpi": 150, "formats": ["png"]}}
+LIGHT_FIGURES_FILE = "config/test-figures.yaml"
 
 
 def real_digests(work: Path) -> dict[str, str]:
@@ -151,7 +157,8 @@ def _real(base: Path) -> RealRun:
     which the 256-Hz cohorts of the cohorts run cannot share)."""
     work = copy_repo(base / "repo", uncertainty="off")
     before = real_digests(work)
-    snakemake(work, "--cores", "2", "--configfile", REAL_SCENARIO)
+    (work / LIGHT_FIGURES_FILE).write_text(yaml.safe_dump(LIGHT_FIGURES))
+    snakemake(work, "--cores", "2", "--configfile", REAL_SCENARIO, LIGHT_FIGURES_FILE)
     return RealRun(work, before)
 
 
@@ -286,6 +293,7 @@ def cohorts_config(work: Path, top: Path) -> tuple[dict[str, Any], Any, Path]:
     # The EMG stage in batches (the rules emg_participants_<cohort>_<first>_<last>): the other runs use one
     # job per participant, so both forms run; here one start-up per cohort instead of one per participant.
     config["participants_per_emg_job"] = 8
+    config |= LIGHT_FIGURES
     return config, realdata, linked_raw
 
 
