@@ -2,8 +2,9 @@
 
 from pathlib import Path
 
-from elbowsim.emg.cohort import concat_usable, in_means, no_usable_participant_message, read_status
+from elbowsim.emg.cohort import concat_usable, in_means, no_usable_participant_message
 from elbowsim.emg.participant import cohort_summary
+from elbowsim.emg.status import read_status
 from elbowsim.io.tables import read_table, write_table
 from elbowsim.runlog import log_to
 

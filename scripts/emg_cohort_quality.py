@@ -4,7 +4,8 @@ from pathlib import Path
 
 import pandas as pd
 
-from elbowsim.emg.cohort import exclusions_table, qc_summary, read_status
+from elbowsim.emg.cohort import exclusions_table, qc_summary
+from elbowsim.emg.status import read_status
 from elbowsim.io.sheets import read_participants
 from elbowsim.io.tables import read_table, write_table
 from elbowsim.runlog import log_to

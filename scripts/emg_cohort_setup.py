@@ -2,9 +2,10 @@
 
 from pathlib import Path
 
-from elbowsim.emg.cohort import in_means, read_status
+from elbowsim.emg.cohort import in_means
 from elbowsim.emg.settings import EmgSettings
 from elbowsim.emg.setup import muscle_coverage, recorded_muscles, segmentation_table, usable_muscles
+from elbowsim.emg.status import read_status
 from elbowsim.io.participants import participant_overrides, resolved_anthropometrics
 from elbowsim.io.plausibility import PlausibilityLimits, plausibility_table
 from elbowsim.io.sheets import read_participants

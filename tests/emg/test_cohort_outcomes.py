@@ -16,11 +16,11 @@ from elbowsim.emg.cohort import (
     in_means,
     process_participant_outcome,
     qc_summary,
-    read_status,
     write_status,
 )
 from elbowsim.emg.participant import TABLE_COLUMNS
 from elbowsim.emg.settings import EmgSettings
+from elbowsim.emg.status import read_status, unusable_message
 from elbowsim.io import recording, timebase
 from elbowsim.io.sheets import read_trials
 
@@ -62,6 +62,20 @@ def test_status_round_trip(tmp_path):
     write_status(outcome, tmp_path / "s.json")
     assert read_status(tmp_path / "s.json") == {"participant": "P01", "usable": False, "reason": "broken",
                                                 "warnings": ["w"], "left_out": ""}
+    assert unusable_message(read_status(tmp_path / "s.json"), "lab") == (
+        "participant P01 of cohort lab is unusable and was excluded from the cohort results: broken")
+    write_status(ParticipantOutcome("P02", True, {}), tmp_path / "ok.json")
+    assert unusable_message(read_status(tmp_path / "ok.json"), "lab") is None
+
+
+def test_the_status_module_imports_neither_numpy_nor_pandas():
+    """The per-participant check job reads only the status file: it need not pay for numpy and pandas."""
+    import subprocess
+    import sys
+
+    code = "import sys, elbowsim.emg.status; print(sorted({'numpy', 'pandas'} & set(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "[]"
 
 
 def test_a_participant_left_out_by_the_policy_is_listed_and_kept_out_of_the_tables():

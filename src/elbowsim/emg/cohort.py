@@ -91,11 +91,6 @@ def process_participant_outcome(participant: str, trials: pd.DataFrame, raw_dir:
     return ParticipantOutcome(participant, True, tables, warnings=messages, left_out=left_out)
 
 
-def read_status(path: Path) -> dict[str, object]:
-    with open(path) as fh:
-        return json.load(fh)
-
-
 def write_status(outcome: ParticipantOutcome, path: Path) -> None:
     with open(path, "w") as fh:
         json.dump(outcome.status(), fh, indent=2, sort_keys=True)
