@@ -4,7 +4,8 @@
   browser that cannot start, an optional package missing from the lock) fails instead, with its reason, so a
   green CI means every check ran.
 - The shared pipeline runs (tests/pipelines.py) start in the background as soon as the collected tests
-  need them, and the tests that read them run after the others, so the suite's unit tests run meanwhile.
+  need them, and the tests that read them run after the others (in the order the runs are made), so the
+  suite's unit tests, and then the tests of the runs already made, run meanwhile.
 """
 
 from __future__ import annotations
@@ -39,9 +40,15 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
         return
     needed = {name for item in items for name in getattr(item, "fixturenames", ()) if name in RUNS.builds}
     RUNS.start({name: _base(config, name) for name in needed})
-    # Modules that read a shared run go last (a stable sort keeps each module's tests together, in order).
-    waiting = {item.module for item in items if needed & set(getattr(item, "fixturenames", ()))}
-    items.sort(key=lambda item: getattr(item, "module", None) in waiting)
+    # Modules that read a shared run go after the others, in the order the runs are made (a module by the
+    # last of its runs), so each reads its runs while the later ones are being made; a stable sort keeps
+    # each module's tests together, in their order.
+    last_run: dict[object, int] = {}
+    for item in items:
+        for name in set(getattr(item, "fixturenames", ())) & needed:
+            module = getattr(item, "module", None)
+            last_run[module] = max(last_run.get(module, -1), RUNS.ORDER.index(name))
+    items.sort(key=lambda item: last_run.get(getattr(item, "module", None), -1))
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:
