@@ -15,8 +15,10 @@ A workflow test asks for one by its fixture name (tests/conftest.py):
   workflow (a tagged git copy of the checkout) pulled in as a Snakemake module by path.
 
 As soon as the collected tests need a run it is queued; one worker thread makes the runs one after the
-other while the unit tests go on; a test that needs a run waits for it. Tests only read a run, except
-where a test says it changes it (last).
+other while the unit tests go on; a test that needs a run waits for it. Each run is written in two parts
+(a generator: its preparation, the copy of the repository and the cohorts it adds, up to its ``yield``, then
+the Snakemake run), and a second thread prepares the queued runs ahead, so a run starts as soon as the one
+before it ends. Tests only read a run, except where a test says it changes it (last).
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ import sys
 import threading
 import time
 import tomllib
-from collections.abc import Callable
+from collections.abc import Callable, Generator
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -87,8 +89,12 @@ class CohortsRun:
         return out
 
 
-def _demo(base: Path) -> DemoRun:
+Build = Generator[None, None, Any]  # a run: its preparation, a yield, then the run (tests/pipelines.py)
+
+
+def _demo(base: Path) -> Generator[None, None, DemoRun]:
     work = copy_repo(base / "repo")
+    yield
     start = time.monotonic()
     snakemake(work, "--cores", "2")
     return DemoRun(work, time.monotonic() - start)
@@ -113,11 +119,12 @@ def solo_config(work: Path) -> Path:
     return path
 
 
-def _restart(base: Path) -> RestartRun:
+def _restart(base: Path) -> Generator[None, None, RestartRun]:
     """The demo again, with a one-participant cohort beside it (its own jobs: the demo's are as in
     ``demo_run``), killed part-way and resumed."""
     work = copy_repo(base / "repo")
     solo = str(solo_config(work).relative_to(work))
+    yield
     envelopes = work / "results" / "demo" / "emg" / "participants"
     proc = subprocess.Popen([SNAKEMAKE, "--cores", "2", "--configfile", solo], cwd=work, stdout=subprocess.DEVNULL,
                             stderr=subprocess.DEVNULL, start_new_session=True)
@@ -152,12 +159,13 @@ def real_digests(work: Path) -> dict[str, str]:
             for p in sorted((work / REAL_RAW).rglob("*")) if p.is_file()}
 
 
-def _real(base: Path) -> RealRun:
+def _real(base: Path) -> Generator[None, None, RealRun]:
     """The bundled real cohort as the README runs it (its scenario band-passes 20-450 Hz for all its cohorts,
     which the 256-Hz cohorts of the cohorts run cannot share)."""
     work = copy_repo(base / "repo", uncertainty="off")
     before = real_digests(work)
     (work / LIGHT_FIGURES_FILE).write_text(yaml.safe_dump(LIGHT_FIGURES))
+    yield
     snakemake(work, "--cores", "2", "--configfile", REAL_SCENARIO, LIGHT_FIGURES_FILE)
     return RealRun(work, before)
 
@@ -297,7 +305,7 @@ def cohorts_config(work: Path, top: Path) -> tuple[dict[str, Any], Any, Path]:
     return config, realdata, linked_raw
 
 
-def _cohorts(base: Path) -> CohortsRun:
+def _cohorts(base: Path) -> Generator[None, None, CohortsRun]:
     from tests.realdata import cohort as rd
 
     work = copy_repo(base / "repo", uncertainty="small_off")
@@ -313,6 +321,7 @@ def _cohorts(base: Path) -> CohortsRun:
         f"report/{LOADS}@{c}/index.html" for c in LOAD_KG] + [
         f"results/{LOADS}@{c}/uncertainty/chunks/0/activations.csv" for c in LOAD_KG] + [
         "results/realdata/uncertainty/chunks/0/activations.csv"]  # R03's own load in the draws
+    yield
     proc = snakemake(work, *targets, "--cores", "2", "--keep-going", "--configfile", "config/cohorts.yaml",
                      check=False, timeout=1800)
     return CohortsRun(work, proc, realdata, digests, linked_raw, linked, config["comparison"]["opensim_reference"],
@@ -372,12 +381,13 @@ def files_of(folder: Path) -> dict[str, float]:
             if p.is_file() and ".git" not in p.relative_to(folder).parts[:1]}
 
 
-def _deployed(base: Path) -> DeployedRun:
+def _deployed(base: Path) -> Generator[None, None, DeployedRun]:
     """The .test/ configuration deployed as a lab would: the workflow pulled as a module by local path into a
     folder outside the repository holding only config/ and data/, run from there."""
     workflow, tag = tagged_workflow(base / "workflow")
     folder = deployment(base, repr(str(workflow / "workflow" / "Snakefile")))
     before, deployed = files_of(workflow), set(files_of(folder))
+    yield
     snakemake(folder, "--cores", "2")
     noop = snakemake(folder, "-n")
     snakemake(folder, "--report", str(base / "report.zip"))
@@ -388,19 +398,23 @@ def _deployed(base: Path) -> DeployedRun:
 
 class Background:
     """The runs, each made at most once per session, one after the other in one worker thread (two report
-    notebooks starting at once in two Snakemake processes could race for a kernel's ports)."""
+    notebooks starting at once in two Snakemake processes could race for a kernel's ports), each prepared
+    ahead in a second thread."""
 
     ORDER = ("demo_run", "cohorts_run", "real_run", "restart_run", "deployed_run")  # most read the demo run
 
-    def __init__(self, builds: dict[str, Callable[[Path], Any]]) -> None:
+    def __init__(self, builds: dict[str, Callable[[Path], Build]]) -> None:
         self.builds = builds
-        self.queue: queue.Queue[tuple[str, Path]] = queue.Queue()
+        self.to_prepare: queue.Queue[tuple[str, Path]] = queue.Queue()
+        self.to_run: queue.Queue[str] = queue.Queue()
+        self.prepared: dict[str, Build] = {}
+        self.ready = {name: threading.Event() for name in builds}  # prepared, or its preparation failed
         self.done = {name: threading.Event() for name in builds}
         self.values: dict[str, Any] = {}
         self.errors: dict[str, BaseException] = {}
         self.queued: set[str] = set()
         self.lock = threading.Lock()
-        self.worker: threading.Thread | None = None
+        self.threads: list[threading.Thread] = []
 
     def start(self, runs: dict[str, Path]) -> None:
         """Queue ``runs`` (name -> its folder) in ``ORDER``; a run already queued is not queued again."""
@@ -408,18 +422,39 @@ class Background:
             for name in sorted(runs, key=self.ORDER.index):
                 if name not in self.queued:
                     self.queued.add(name)
-                    self.queue.put((name, runs[name]))
-            if self.worker is None:
-                self.worker = threading.Thread(target=self._work, name="pipelines", daemon=True)
-                self.worker.start()
+                    self.to_prepare.put((name, runs[name]))
+                    self.to_run.put(name)
+            if not self.threads:
+                self.threads = [threading.Thread(target=work, name=f"pipelines-{work.__name__.strip('_')}",
+                                                 daemon=True) for work in (self._prepare, self._work)]
+                for thread in self.threads:
+                    thread.start()
+
+    def _prepare(self) -> None:
+        while True:
+            name, base = self.to_prepare.get()
+            build = self.builds[name](base)
+            try:
+                next(build)  # up to its yield: the copy and the cohorts it adds
+                self.prepared[name] = build
+            except StopIteration as finished:  # a build without a run of its own
+                self.values[name] = finished.value
+            except BaseException as exc:  # reported to every test that needs the run
+                self.errors[name] = exc
+            self.ready[name].set()
 
     def _work(self) -> None:
         while True:
-            name, base = self.queue.get()
-            try:
-                self.values[name] = self.builds[name](base)
-            except BaseException as exc:  # reported to every test that needs the run
-                self.errors[name] = exc
+            name = self.to_run.get()
+            self.ready[name].wait()
+            if name in self.prepared:
+                try:
+                    next(self.prepared.pop(name))
+                    self.errors[name] = AssertionError("the run's build yielded twice (tests/pipelines.py)")
+                except StopIteration as finished:
+                    self.values[name] = finished.value
+                except BaseException as exc:
+                    self.errors[name] = exc
             self.done[name].set()
 
     def result(self, name: str, base: Path) -> Any:

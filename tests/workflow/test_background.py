@@ -1,0 +1,51 @@
+"""The suite's background runs (tests/pipelines.py): each run's preparation goes ahead of the runs before it,
+the runs themselves one after the other, and a failure in either part reaches the tests that need it."""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+
+import pytest
+
+from tests.pipelines import Background
+
+
+def test_a_run_is_prepared_while_the_one_before_it_runs_and_failures_are_reported(tmp_path):
+    events: list[str] = []
+    first_running, second_prepared = threading.Event(), threading.Event()
+
+    def first(base: Path):
+        events.append("prepare first")
+        yield
+        first_running.set()
+        assert second_prepared.wait(10), "the second run was not prepared while the first one ran"
+        events.append("run first")
+        return "first"
+
+    def second(base: Path):
+        events.append("prepare second")
+        second_prepared.set()
+        yield
+        events.append("run second")
+        return base.name
+
+    def broken_preparation(base: Path):
+        raise OSError("no space left")
+        yield
+
+    def broken_run(base: Path):
+        yield
+        raise RuntimeError("snakemake failed")
+
+    runs = Background({"demo_run": first, "cohorts_run": second, "real_run": broken_preparation,
+                       "restart_run": broken_run})
+    runs.start({name: tmp_path / name for name in ("restart_run", "cohorts_run", "demo_run", "real_run")})
+    assert runs.result("demo_run", tmp_path / "demo_run") == "first"
+    assert runs.result("cohorts_run", tmp_path / "cohorts_run") == "cohorts_run"
+    assert events.index("prepare second") < events.index("run first")
+    assert events.index("run first") < events.index("run second")  # one run at a time, in ORDER
+    with pytest.raises(AssertionError, match="shared pipeline run real_run .* failed: no space left"):
+        runs.result("real_run", tmp_path / "real_run")
+    with pytest.raises(AssertionError, match="shared pipeline run restart_run .* failed: snakemake failed"):
+        runs.result("restart_run", tmp_path / "restart_run")
