@@ -35,14 +35,21 @@ def _ages(rng: np.random.Generator, n: int, low: int, high: int, mean: float, sd
     def loss(a: np.ndarray) -> float:
         return abs(a.sum() - round(mean * n)) + abs(a.std(ddof=1) - sd)
 
+    def matched(a: np.ndarray) -> bool:
+        return round(a.mean(), 1) == mean and round(a.std(ddof=1), 1) == sd
+
     # The local search can stall in a local minimum; restart from a fresh draw (still seeded).
     for _restart in range(50):
         ages = np.clip(np.round(_standardised(rng.gamma(2.0, 1.0, n), mean, sd)), low, high)
         lo_i, hi_i = int(np.argmin(ages)), int(np.argmax(ages))
         ages[lo_i], ages[hi_i] = low, high
         inner = [i for i in range(n) if i not in (lo_i, hi_i)]
+        # The current state's loss, whether it matches, and its inner ages on a bound, kept between steps: a
+        # step changes at most ages i and j (the same draws and decisions as evaluating them every step).
+        current, done = loss(ages), matched(ages)
+        on_bound = {k for k in inner if not low < ages[k] < high}
         for _ in range(20000):
-            if round(ages.mean(), 1) == mean and round(ages.std(ddof=1), 1) == sd:
+            if done:
                 return ages.astype(int)
             # single steps fix the sum; paired opposite steps change the spread at a fixed sum
             i, j = rng.choice(inner, 2, replace=False)
@@ -50,8 +57,12 @@ def _ages(rng: np.random.Generator, n: int, low: int, high: int, mean: float, sd
             proposal[i] += rng.choice([-1, 1])
             if rng.random() < 0.5:
                 proposal[j] -= proposal[i] - ages[i]
-            if proposal[inner].min() > low and proposal[inner].max() < high and loss(proposal) < loss(ages):
-                ages = proposal
+            if on_bound - {i, j} or not (low < proposal[i] < high and low < proposal[j] < high):
+                continue
+            candidate = loss(proposal)
+            if candidate < current:
+                ages, current, done = proposal, candidate, matched(proposal)
+                on_bound -= {i, j}
     raise RuntimeError(f"could not draw {n} ages in {low}-{high} with mean {mean} and SD {sd}; try another seed")
 
 
