@@ -149,7 +149,7 @@ REAL_RAW = Path("data/raw/noraxon-real")
 # The figures of the runs whose figure files no test reads (the real and the cohorts runs): PNG only, at the
 # report page's resolution (elbowsim.report.style.SCREEN_DPI), so each figure is drawn once. The demo and the
 # restart runs keep the shipped 300-dpi PNG and SVG, which the figure and determinism tests read. The demo's
-# notebook took 11-13 s of CPU so instead of 15-16 s.
+# notebook took 11-13 s of CPU so, instead of 15-16 s.
 LIGHT_FIGURES = {"figures": {"dpi": 150, "formats": ["png"]}}
 LIGHT_FIGURES_FILE = "config/test-figures.yaml"
 
@@ -406,9 +406,7 @@ class Background:
     def __init__(self, builds: dict[str, Callable[[Path], Build]]) -> None:
         self.builds = builds
         self.to_prepare: queue.Queue[tuple[str, Path]] = queue.Queue()
-        self.to_run: queue.Queue[str] = queue.Queue()
-        self.prepared: dict[str, Build] = {}
-        self.ready = {name: threading.Event() for name in builds}  # prepared, or its preparation failed
+        self.to_run: queue.Queue[tuple[str, Build]] = queue.Queue()  # prepared, in the order queued
         self.done = {name: threading.Event() for name in builds}
         self.values: dict[str, Any] = {}
         self.errors: dict[str, BaseException] = {}
@@ -423,7 +421,6 @@ class Background:
                 if name not in self.queued:
                     self.queued.add(name)
                     self.to_prepare.put((name, runs[name]))
-                    self.to_run.put(name)
             if not self.threads:
                 self.threads = [threading.Thread(target=work, name=f"pipelines-{work.__name__.strip('_')}",
                                                  daemon=True) for work in (self._prepare, self._work)]
@@ -436,25 +433,22 @@ class Background:
             build = self.builds[name](base)
             try:
                 next(build)  # up to its yield: the copy and the cohorts it adds
-                self.prepared[name] = build
-            except StopIteration as finished:  # a build without a run of its own
-                self.values[name] = finished.value
             except BaseException as exc:  # reported to every test that needs the run
                 self.errors[name] = exc
-            self.ready[name].set()
+                self.done[name].set()
+            else:
+                self.to_run.put((name, build))
 
     def _work(self) -> None:
         while True:
-            name = self.to_run.get()
-            self.ready[name].wait()
-            if name in self.prepared:
-                try:
-                    next(self.prepared.pop(name))
-                    self.errors[name] = AssertionError("the run's build yielded twice (tests/pipelines.py)")
-                except StopIteration as finished:
-                    self.values[name] = finished.value
-                except BaseException as exc:
-                    self.errors[name] = exc
+            name, build = self.to_run.get()
+            try:
+                next(build)
+                self.errors[name] = AssertionError("the run's build yielded twice (tests/pipelines.py)")
+            except StopIteration as finished:
+                self.values[name] = finished.value
+            except BaseException as exc:  # reported to every test that needs the run
+                self.errors[name] = exc
             self.done[name].set()
 
     def result(self, name: str, base: Path) -> Any:
