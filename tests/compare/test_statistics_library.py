@@ -1,5 +1,6 @@
 """The library calls that replaced hand-written statistics give the hand formulas' numbers (within 1e-12)
-on data shaped like the demo's, and the closed forms where one exists.
+on data shaped like the demo's, and the closed forms where one exists; Holm's correction, written out in the
+module (statsmodels' runs a full garbage collection on every call), gives statsmodels' numbers.
 
 Each ``hand_*`` function below is the formula the comparison module used before it called SciPy and
 statsmodels, written out again here so the test does not depend on the code it checks.
@@ -108,18 +109,43 @@ def demo_like_metrics(n: int = 15, seed: int = 8) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def test_holm_equals_the_hand_step_down_on_demo_like_p_values_and_by_hand():
+def statsmodels_holm(p: np.ndarray) -> np.ndarray:
+    """statsmodels' Holm on the finite entries, NaN elsewhere."""
+    from statsmodels.stats.multitest import multipletests
+
+    out = np.full(p.shape, np.nan)
+    finite = np.isfinite(p)
+    if finite.any():
+        out[finite] = multipletests(p[finite], method="holm")[1]
+    return out
+
+
+def test_holm_equals_statsmodels_and_the_hand_step_down_on_demo_like_p_values_and_by_hand():
     out = criteria_tests(demo_like_metrics(), method="friedman")
     pairs = out[out["test"] == "wilcoxon"]
     assert (pairs["p_value"] == 1.0).any() and (pairs["p_value"] < 1e-3).any()  # ties at 1 and small p
     for _, block in pairs.groupby(["muscle", "metric"]):
         p = block["p_value"].to_numpy(dtype=float)
-        assert np.max(np.abs(block["p_holm"].to_numpy() - hand_holm(p))) <= 1e-12
+        assert np.max(np.abs(block["p_holm"].to_numpy() - statsmodels_holm(p))) <= 1e-15
         assert np.max(np.abs(holm_adjust(p) - hand_holm(p))) <= 1e-12
     # By hand (m = 4, NaN not counted): 0.005 * 4 = 0.02, 0.01 * 3 = 0.03, 0.03 * 2 = 0.06, max(0.04, 0.06).
     p = np.array([0.01, 0.04, 0.03, np.nan, 0.005])
     assert holm_adjust(p)[[0, 1, 2, 4]] == pytest.approx([0.03, 0.06, 0.06, 0.02], rel=1e-15)
     assert np.isnan(holm_adjust(p)[3])
+    assert holm_adjust([]).shape == (0,) and np.isnan(holm_adjust([np.nan, np.nan])).all()
+
+
+@pytest.mark.parametrize("seed", range(10))  # statsmodels collects garbage on each call: 0.1 s
+def test_holm_equals_statsmodels_with_ties_zeros_ones_and_nan(seed):
+    rng = np.random.default_rng(seed)
+    m = int(rng.integers(1, 30))
+    p = rng.choice([rng.uniform(0, 1), *rng.uniform(0, 0.2, 3), *rng.uniform(0, 1, m)], size=m)  # ties
+    p[rng.random(m) < 0.1] = 0.0
+    p[rng.random(m) < 0.1] = 1.0
+    p[rng.random(m) < 0.15] = np.nan
+    mine, theirs = holm_adjust(p), statsmodels_holm(p)
+    assert np.array_equal(np.isnan(mine), np.isnan(p))
+    assert np.max(np.abs(mine - theirs), initial=0.0, where=np.isfinite(p)) <= 1e-15
 
 
 def hand_mixedlm(wide: pd.DataFrame) -> dict[str, float]:
