@@ -29,7 +29,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from elbowsim.compare.tables import SUMMARY_COLUMNS, check_same_times, emg_wide, require_columns
 
@@ -158,6 +157,8 @@ def profile_interval(k: np.ndarray, mse: np.ndarray, i_best: int, k_hat: float, 
     """(low, high, open_low, open_high): the k around ``k_hat`` whose profiled MSE is below
     ``mse_min exp(chi2_1(level) / n_eff)``, ends interpolated linearly between grid points; an end that
     reaches the end of the grid is open (the interval extends past the grid, at least that far)."""
+    from scipy import stats  # here: the report notebook imports this module for its names (about 1 s)
+
     best = float(np.nanmin(mse))
     limit = best * np.exp(stats.chi2.ppf(level, 1) / n_eff)
     inside = mse <= limit

@@ -11,7 +11,6 @@ from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
-import jupytext
 import nbformat
 
 REPORTED_PACKAGES = ("elbowsim", "numpy", "scipy", "pandas", "cvxpy", "clarabel", "statsmodels", "matplotlib",
@@ -23,6 +22,7 @@ def execute_notebook(source: Path, output: Path, parameters: Mapping[str, Any], 
     """Run a jupytext (percent .py) or .ipynb notebook with papermill; ``output`` is the executed copy,
     without the cells' stderr output (:func:`pop_stderr`, returned for the rule's log) and normalised by
     :func:`normalise_notebook` (paths relative to ``cwd``)."""
+    import jupytext  # here, as papermill: the report notebook's kernel imports this module for its checksums
     import papermill
 
     source, output = Path(source), Path(output)
