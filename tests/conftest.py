@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from devtools.checkout import stop_all
-from tests.pipelines import RUNS
+from tests.pipelines import RUNS, by_last_run
 
 IN_CI = os.environ.get("CI") == "true"
 
@@ -40,15 +40,7 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
         return
     needed = {name for item in items for name in getattr(item, "fixturenames", ()) if name in RUNS.builds}
     RUNS.start({name: _base(config, name) for name in needed})
-    # Modules that read a shared run go after the others, in the order the runs are made (a module by the
-    # last of its runs), so each reads its runs while the later ones are being made; a stable sort keeps
-    # each module's tests together, in their order.
-    last_run: dict[object, int] = {}
-    for item in items:
-        for name in set(getattr(item, "fixturenames", ())) & needed:
-            module = getattr(item, "module", None)
-            last_run[module] = max(last_run.get(module, -1), RUNS.ORDER.index(name))
-    items.sort(key=lambda item: last_run.get(getattr(item, "module", None), -1))
+    items[:] = by_last_run(items, RUNS.ORDER)
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:

@@ -15,10 +15,11 @@ A workflow test asks for one by its fixture name (tests/conftest.py):
   workflow (a tagged git copy of the checkout) pulled in as a Snakemake module by path.
 
 As soon as the collected tests need a run it is queued; one worker thread makes the runs one after the
-other while the unit tests go on; a test that needs a run waits for it. Each run is written in two parts
-(a generator: its preparation, the copy of the repository and the cohorts it adds, up to its ``yield``, then
-the Snakemake run), and a second thread prepares the queued runs ahead, so a run starts as soon as the one
-before it ends. Tests only read a run, except where a test says it changes it (last).
+other in ``Background.ORDER`` while the unit tests go on, the cohorts run last; a test that needs a run
+waits for it, and the tests of a run go after the unit tests, by the last run they read (``by_last_run``).
+Each run is written in two parts (a generator: its preparation, the copy of the repository and the cohorts it
+adds, up to its ``yield``, then the Snakemake run), and a second thread prepares the queued runs ahead, so a
+run starts as soon as the one before it ends. Tests only read a run, except where a test says it changes it (last).
 """
 
 from __future__ import annotations
@@ -401,7 +402,10 @@ class Background:
     notebooks starting at once in two Snakemake processes could race for a kernel's ports), each prepared
     ahead in a second thread."""
 
-    ORDER = ("demo_run", "cohorts_run", "real_run", "restart_run", "deployed_run")  # most read the demo run
+    # Most tests read the demo run: first. The cohorts run last: its eight cohorts keep both cores busy once the
+    # unit tests are done, where a demo-like run leaves one idle in its one-job stages (the aggregates, the report
+    # notebook), and the unit tests fill those earlier.
+    ORDER = ("demo_run", "restart_run", "real_run", "deployed_run", "cohorts_run")
 
     def __init__(self, builds: dict[str, Callable[[Path], Build]]) -> None:
         self.builds = builds
@@ -458,6 +462,17 @@ class Background:
             raise AssertionError(f"the shared pipeline run {name} ({base}) failed: {self.errors[name]}") \
                 from self.errors[name]
         return self.values[name]
+
+
+def by_last_run(items: list[Any], order: tuple[str, ...]) -> list[Any]:
+    """The tests that read a shared run after the others, in the order the runs are made, each by the last run it
+    reads (its fixtures, ``order`` names the runs), so each reads its runs while the later ones are being made;
+    stable: otherwise in their order."""
+
+    def last_run(item: Any) -> int:
+        return max((order.index(name) for name in getattr(item, "fixturenames", ()) if name in order), default=-1)
+
+    return sorted(items, key=last_run)
 
 
 RUNS = Background({"demo_run": _demo, "cohorts_run": _cohorts, "real_run": _real, "restart_run": _restart,

@@ -49,3 +49,15 @@ def test_a_run_is_prepared_while_the_one_before_it_runs_and_failures_are_reporte
         runs.result("real_run", tmp_path / "real_run")
     with pytest.raises(AssertionError, match="shared pipeline run restart_run .* failed: snakemake failed"):
         runs.result("restart_run", tmp_path / "restart_run")
+
+
+def test_the_tests_of_a_run_go_after_the_unit_tests_each_by_the_last_run_it_reads():
+    from types import SimpleNamespace
+
+    from tests.pipelines import by_last_run
+
+    order = ("demo_run", "restart_run", "cohorts_run")
+    names = {"unit": ["tmp_path"], "demo": ["demo_run"], "both": ["cohorts_run", "demo_run"],
+             "restart": ["restart_run", "tmp_path"], "unit2": [], "demo2": ["demo_run"]}
+    items = [SimpleNamespace(name=n, fixturenames=f) for n, f in names.items()]
+    assert [i.name for i in by_last_run(items, order)] == ["unit", "unit2", "demo", "demo2", "restart", "both"]
