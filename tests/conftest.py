@@ -4,8 +4,9 @@
   browser that cannot start, an optional package missing from the lock) fails instead, with its reason, so a
   green CI means every check ran.
 - The shared pipeline runs (tests/pipelines.py) start in the background as soon as the collected tests
-  need them, and the tests that read them run after the others (in the order the runs are made), so the
-  suite's unit tests, and then the tests of the runs already made, run meanwhile.
+  need them (the first while the others are being collected), and the tests that read them run after the
+  others (in the order the runs are made), so the suite's unit tests, and then the tests of the runs already
+  made, run meanwhile.
 """
 
 from __future__ import annotations
@@ -35,11 +36,20 @@ def _base(config: pytest.Config, name: str) -> Path:
     return config._tmp_path_factory.mktemp(name.removesuffix("_run"), numbered=False)
 
 
+def pytest_itemcollected(item: pytest.Item) -> None:
+    # The first run starts with the first test collected that reads it, while the others are collected (about
+    # 5 s of imports); the rest once all are collected, in ORDER. A test deselected later (-k, -m) may have
+    # started it for nothing: the session's end stops it.
+    first = RUNS.ORDER[0]
+    if not item.config.option.collectonly and first in getattr(item, "fixturenames", ()) and first not in RUNS.queued:
+        RUNS.start({first: _base(item.config, first)})
+
+
 def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config, items: list[pytest.Item]) -> None:
     if config.option.collectonly:
         return
     needed = {name for item in items for name in getattr(item, "fixturenames", ()) if name in RUNS.builds}
-    RUNS.start({name: _base(config, name) for name in needed})
+    RUNS.start({name: _base(config, name) for name in needed - RUNS.queued})
     items[:] = by_last_run(items, RUNS.ORDER)
 
 

@@ -14,12 +14,13 @@ A workflow test asks for one by its fixture name (tests/conftest.py):
 - ``deployed_run``: the .test/ configuration in a lab's deployment folder outside the repository, the
   workflow (a tagged git copy of the checkout) pulled in as a Snakemake module by path.
 
-As soon as the collected tests need a run it is queued; one worker thread makes the runs one after the
-other in ``Background.ORDER`` while the unit tests go on, the cohorts run last; a test that needs a run
-waits for it, and the tests of a run go after the unit tests, by the last run they read (``by_last_run``).
-Each run is written in two parts (a generator: its preparation, the copy of the repository and the cohorts it
-adds, up to its ``yield``, then the Snakemake run), and a second thread prepares the queued runs ahead, so a
-run starts as soon as the one before it ends. Tests only read a run, except where a test says it changes it (last).
+As soon as the collected tests need a run it is queued (the first while the others are being collected); one
+worker thread makes the runs one after the other in ``Background.ORDER`` while the unit tests go on, the
+cohorts run last; a test that needs a run waits for it, and the tests of a run go after the unit tests, by the
+last run they read (``by_last_run``). Each run is written in two parts (a generator: its preparation, the copy
+of the repository and the cohorts it adds, up to its ``yield``, then the Snakemake run), and a second thread
+prepares the queued runs ahead, so a run starts as soon as the one before it ends. Tests only read a run,
+except where a test says it changes it (last).
 """
 
 from __future__ import annotations
