@@ -9,12 +9,14 @@ import pytest
 from elbowsim.compare.tables import (
     J1,
     SOLVED_STATUSES,
+    capacity_mask,
     criterion_order,
     predicted_activation_table,
+    predicted_table,
     solved_frames,
     solved_rows,
 )
-from tests.compare.helpers import HILL, real_status_table
+from tests.compare.helpers import HILL, near_zero_capacity_table, real_status_table
 
 
 def test_criterion_order_puts_j1_first_and_sorts_by_k():
@@ -43,3 +45,18 @@ def test_zero_capacity_rows_are_gaps_but_their_frame_stays_solved():
     assert slsqp.loc[[0.04]].isna().all(axis=None)           # slsqp_failed is not
     assert solved_frames(acts[acts["method"] == "global"]).tolist() == [True, True, True, False, True]
 
+
+
+def test_a_low_capacity_mask_computed_once_gives_every_criterions_table():
+    acts, _ = near_zero_capacity_table()
+    mask = capacity_mask(acts, method="global", min_capacity_fraction=0.05)
+    assert mask.to_numpy().sum() == 2  # the two 1 %-capacity frames of the brachioradialis
+    for criterion in [J1, *HILL]:
+        for value in ("activation", "normalised_force"):
+            alone = predicted_table(acts, method="global", criterion=criterion, value=value)
+            given = predicted_table(acts, method="global", criterion=criterion, value=value, low_capacity=mask)
+            pd.testing.assert_frame_equal(given, alone)
+    # The mask given is the one used: every row masked leaves nothing.
+    everything = mask | True
+    assert predicted_table(acts, method="global", criterion=J1, low_capacity=everything).isna().all(axis=None)
+    assert capacity_mask(acts, method="global", min_capacity_fraction=0.0) is None

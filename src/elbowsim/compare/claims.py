@@ -26,6 +26,7 @@ from elbowsim.compare.tables import (
     COHORT_COLUMNS,
     J1,
     MIN_CAPACITY_FRACTION,
+    capacity_mask,
     check_capacity_fraction,
     check_number,
     hill_criterion,
@@ -222,10 +223,11 @@ def paper_claims(activations: pd.DataFrame, cohort_summary: pd.DataFrame, metric
     have = activations.loc[activations["method"] == method, "criterion"]
     why = claims_testability(have, activations["muscle"], cohort_summary, metrics, method=method,
                              sharing_muscles=sharing_muscles)
-    pred = {c: predicted_activation_table(activations, criterion=c, **det)
+    low = capacity_mask(activations, **det) if len(have) else None  # once for every criterion
+    pred = {c: predicted_activation_table(activations, criterion=c, **det, low_capacity=low)
             for c in dict.fromkeys([J1, *(hill_criterion(k) for k in KS)]) if c in set(have)}
-    force = ({c: predicted_table(activations, criterion=c, value="normalised_force", **det) for c in pred}
-             if not why["C1"] and "normalised_force" in activations.columns else None)
+    force = ({c: predicted_table(activations, criterion=c, value="normalised_force", **det, low_capacity=low)
+              for c in pred} if not why["C1"] and "normalised_force" in activations.columns else None)
     return claims_from_predictions(pred, force, cohort_summary, metrics, why=why, method=method,
                                    mid_range_s=(lo, hi), little_threshold=little_threshold,
                                    silent_threshold=silent_threshold, c1_quantity=c1_quantity,

@@ -28,6 +28,7 @@ from elbowsim.compare.tables import (
     COHORT_COLUMNS,
     MIN_CAPACITY_FRACTION,
     SUMMARY_COLUMNS,
+    capacity_mask,
     check_capacity_fraction,
     check_fraction,
     check_positive,
@@ -272,16 +273,24 @@ def comparison_metrics(activations: pd.DataFrame, summary: pd.DataFrame | None, 
     cohort_acts, cohort_frames = ((cohort_prediction(activations, {p: t for p, t in own.items() if p in emg_people},
                                                      emg_people, frames=frames, **det), None)
                                   if own else (activations, frames))
+    # Each table's low-capacity rows once for every criterion.
+    model_low = capacity_mask(activations, method=method, frames=frames, **det)
+    cohort_low = capacity_mask(cohort_acts, method=method, frames=cohort_frames, **det) if own else None
+    own_low = {pid: capacity_mask(own[pid], method=method, **det)
+               for level, pid, _ in emg_sets if level == "participant" and pid in own}
     rows = []
     for criterion in criteria:
-        model_pred = predicted_activation_table(activations, method=method, criterion=criterion, frames=frames, **det)
+        model_pred = predicted_activation_table(activations, method=method, criterion=criterion, frames=frames,
+                                                low_capacity=model_low, **det)
         cohort_pred = (predicted_activation_table(cohort_acts, method=method, criterion=criterion,
-                                                  frames=cohort_frames, **det) if own else model_pred)
+                                                  frames=cohort_frames, low_capacity=cohort_low, **det)
+                       if own else model_pred)
         for level, pid, emg in emg_sets:
             if level == "cohort":
                 pred = cohort_pred
             elif pid in own:
-                pred = predicted_activation_table(own[pid], method=method, criterion=criterion, **det)
+                pred = predicted_activation_table(own[pid], method=method, criterion=criterion,
+                                                  low_capacity=own_low[pid], **det)
             else:
                 pred = model_pred
             t = pred.index.to_numpy(dtype=float)

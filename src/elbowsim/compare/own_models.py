@@ -18,9 +18,9 @@ from elbowsim.compare.tables import (
     ACTIVATION_COLUMNS,
     MIN_CAPACITY_FRACTION,
     ZERO_CAPACITY_STATUS,
+    capacity_mask,
     criterion_order,
     determined_rows,
-    low_capacity_table,
     method_criterion_rows,
     require_columns,
     solved_frames,
@@ -68,8 +68,14 @@ def cohort_prediction(activations: pd.DataFrame, participant_activations: Mappin
     out = []
     for method in sorted(activations["method"].unique()):
         names = criterion_order(activations.loc[activations["method"] == method, "criterion"].unique())
+        # Each table's low-capacity rows once for every criterion (the cohort model's from its frames).
+        lows: dict[int, pd.DataFrame | None] = {}
+        for table, is_cohort in tables:
+            if id(table) not in lows:
+                lows[id(table)] = capacity_mask(table, method=method, min_capacity_fraction=min_capacity_fraction,
+                                                frames=frames if is_cohort else None)
         for criterion in names:
-            out.append(_mean_rows(tables, method, criterion, min_capacity_fraction, frames, n_own))
+            out.append(_mean_rows(tables, method, criterion, lows, n_own))
     return pd.concat(out, ignore_index=True)
 
 
@@ -86,15 +92,15 @@ def _determined_values(table: pd.DataFrame, method: str, criterion: str, low: pd
 
 
 def _mean_rows(tables: Sequence[tuple[pd.DataFrame, bool]], method: str, criterion: str,
-               min_capacity_fraction: float, frames: pd.DataFrame | None, n_own: int) -> pd.DataFrame:
+               lows: Mapping[int, pd.DataFrame | None], n_own: int) -> pd.DataFrame:
+    """The cohort prediction's rows of one method and criterion; ``lows``: each table's low-capacity rows (by
+    ``id``, :func:`~elbowsim.compare.tables.capacity_mask`)."""
     values: dict[str, list[pd.DataFrame]] = {v: [] for v in MEAN_VALUES}
     objectives, statuses = [], []
     done: dict[int, tuple[dict[str, pd.DataFrame], pd.Series, pd.DataFrame]] = {}
-    for table, is_cohort in tables:
+    for table, _ in tables:
         if id(table) not in done:  # the cohort model, shared by every participant without an own model
-            low = (low_capacity_table(table, method=method, min_capacity_fraction=min_capacity_fraction,
-                                      frames=frames if is_cohort else None) if min_capacity_fraction else None)
-            done[id(table)] = _determined_values(table, method, criterion, low)
+            done[id(table)] = _determined_values(table, method, criterion, lows[id(table)])
         wides, objective, status = done[id(table)]
         for v, wide in wides.items():
             values[v].append(wide)

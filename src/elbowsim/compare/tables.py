@@ -170,26 +170,37 @@ def method_criterion_rows(activations: pd.DataFrame, method: str, criterion: str
 
 def predicted_table(activations: pd.DataFrame, *, method: str, criterion: str,
                     value: str = "activation", min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
-                    frames: pd.DataFrame | None = None) -> pd.DataFrame:
+                    frames: pd.DataFrame | None = None, low_capacity: pd.DataFrame | None = None) -> pd.DataFrame:
     """Wide table time_s x muscle of one column (``activation``, ``normalised_force``, ``force_N``...)
     of one criterion; unsolved frames and undetermined rows (``zero_capacity`` or active capacity below
-    ``min_capacity_fraction`` * F0, capacity from ``frames`` or recovered from ``activations``) are NaN."""
+    ``min_capacity_fraction`` * F0, capacity from ``frames`` or recovered from ``activations``) are NaN.
+    ``low_capacity``: :func:`low_capacity_table` of the same activations, method, fraction and frames, from a
+    caller that reads several criteria (computed here otherwise; it is most of this function's time)."""
     sel = method_criterion_rows(activations, method, criterion)
     if value not in sel.columns:
         raise ValueError(f"activations table lacks column {value!r}; it has {list(sel.columns)}")
-    low = (low_capacity_table(activations, method=method, min_capacity_fraction=min_capacity_fraction,
-                              frames=frames) if min_capacity_fraction else None)
+    low = low_capacity if low_capacity is not None else capacity_mask(
+        activations, method=method, min_capacity_fraction=min_capacity_fraction, frames=frames)
     values = sel[value].astype(float).where(determined_rows(sel, low_capacity=low))
     return sel.assign(**{value: values}).pivot(index="time_s", columns="muscle", values=value).sort_index()
 
 
 def predicted_activation_table(activations: pd.DataFrame, *, method: str, criterion: str,
                                min_capacity_fraction: float = MIN_CAPACITY_FRACTION,
-                               frames: pd.DataFrame | None = None) -> pd.DataFrame:
+                               frames: pd.DataFrame | None = None,
+                               low_capacity: pd.DataFrame | None = None) -> pd.DataFrame:
     """Wide table time_s x muscle of one criterion's activations; unsolved frames and undetermined rows
     are NaN (see :func:`predicted_table`)."""
     return predicted_table(activations, method=method, criterion=criterion, value="activation",
-                           min_capacity_fraction=min_capacity_fraction, frames=frames)
+                           min_capacity_fraction=min_capacity_fraction, frames=frames, low_capacity=low_capacity)
+
+
+def capacity_mask(activations: pd.DataFrame, *, method: str, min_capacity_fraction: float,
+                  frames: pd.DataFrame | None = None) -> pd.DataFrame | None:
+    """The ``low_capacity`` argument of :func:`predicted_table` for these activations, method, fraction and
+    frames: their :func:`low_capacity_table`, None when the fraction is 0 (no row is left out for capacity)."""
+    return (low_capacity_table(activations, method=method, min_capacity_fraction=min_capacity_fraction, frames=frames)
+            if min_capacity_fraction else None)
 
 
 def emg_wide(table: pd.DataFrame, name: str) -> pd.DataFrame:
