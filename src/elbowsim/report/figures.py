@@ -122,8 +122,8 @@ def plot_predicted_activations(activations: pd.DataFrame, *, method: str = "glob
     fig, axes = new_figure(1, len(muscle_list), width=2.6 * len(muscle_list) + 2.2, height=2.8)
     for name in names:
         # Undetermined activations are NaN (gaps), as the metrics leave them out.
-        wide = predicted_activation_table(activations, method=method, criterion=name,
-                                          min_capacity_fraction=low_capacity_fraction, frames=frames)
+        wide = predicted_activation_table(activations, method=method, criterion=name, frames=frames,
+                                          min_capacity_fraction=low_capacity_fraction, low_capacity=low)
         for ax, muscle in zip(axes[0], muscle_list, strict=True):
             ax.plot(wide.index, wide[muscle], color=criterion_colour(name), label=criterion_label(name))
     for ax, muscle in zip(axes[0], muscle_list, strict=True):
@@ -181,11 +181,10 @@ def plot_prediction_vs_emg(activations: pd.DataFrame, cohort_summary: pd.DataFra
                          "cohort's channel_map and the exclusions table")
     mean_label = "EMG mean" if max(recorded) > 1 else "EMG (one participant)"
     low = _low_capacity(activations, method, frames, low_capacity_fraction)
-    predictions = {name: predicted_activation_table(activations, method=method, criterion=name,
-                                                    min_capacity_fraction=low_capacity_fraction, frames=frames)
+    shown = {"min_capacity_fraction": low_capacity_fraction, "frames": frames, "low_capacity": low}
+    predictions = {name: predicted_activation_table(activations, method=method, criterion=name, **shown)
                    for name in criteria}
-    spreads = ({name: predicted_table(activations, method=method, criterion=name, value="sd",
-                                      min_capacity_fraction=low_capacity_fraction, frames=frames)
+    spreads = ({name: predicted_table(activations, method=method, criterion=name, value="sd", **shown)
                 for name in criteria} if prediction_spread and "sd" in activations.columns else {})
     fig, axes = new_figure(1, len(muscle_list), width=2.6 * len(muscle_list) + 2.4, height=2.8)
     for ax, muscle in zip(axes[0], muscle_list, strict=True):
