@@ -13,12 +13,11 @@ from tests.pipelines import Background
 
 def test_a_run_is_prepared_while_the_one_before_it_runs_and_failures_are_reported(tmp_path):
     events: list[str] = []
-    first_running, second_prepared = threading.Event(), threading.Event()
+    second_prepared = threading.Event()
 
     def first(base: Path):
         events.append("prepare first")
         yield
-        first_running.set()
         assert second_prepared.wait(10), "the second run was not prepared while the first one ran"
         events.append("run first")
         return "first"
