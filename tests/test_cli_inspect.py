@@ -160,6 +160,50 @@ def test_add_subcommand_registers_and_refuses_duplicates(capsys: pytest.CaptureF
         cli.SUBCOMMANDS.pop("test-echo", None)
 
 
+MODULE_SUBCOMMANDS = {"simulate-demo": "elbowsim.synthetic.demo", "simulate-known-answer": "elbowsim.known_answer",
+                      "geometry-table": "elbowsim.model.geometry_export"}
+
+
+def imported_after(argv: list[str]) -> set[str]:
+    """The modules a fresh interpreter holds after ``elbowsim ARGV`` (``--help`` and ``--version`` exit)."""
+    code = ("import contextlib, json, sys\nfrom elbowsim import cli\n"
+            f"with contextlib.suppress(SystemExit), contextlib.redirect_stdout(None):\n    cli.main({argv!r})\n"
+            "print(json.dumps(sorted(sys.modules)))")
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True)
+    return set(json.loads(done.stdout))
+
+
+def test_a_command_imports_only_the_subcommand_it_runs() -> None:
+    # The help, the version and the light subcommands import none of the simulators (nor SciPy's signal
+    # module, about 1.5 s of CPU); a subcommand registered by module name imports its module when run.
+    heavy = {*MODULE_SUBCOMMANDS.values(), "scipy.signal"}
+    for argv in (["--version"], ["--help"], ["inspect", "--help"], ["check-config", "--help"]):
+        assert not heavy & imported_after(argv), argv
+    for name, module in MODULE_SUBCOMMANDS.items():
+        assert module in imported_after([name, "--help"]), name
+    assert not heavy - {"elbowsim.model.geometry_export"} & imported_after(["geometry-table", "--help"])
+
+
+def test_a_module_subcommand_has_its_modules_options_and_action(capsys: pytest.CaptureFixture[str]) -> None:
+    import importlib
+
+    for name, module in MODULE_SUBCOMMANDS.items():
+        for parser in (cli.build_parser(), cli.build_parser(only=name)):  # every one configured; only this one
+            with pytest.raises(SystemExit):
+                parser.parse_args([name, "--help"])
+            out = capsys.readouterr().out
+            assert "--out" in out and f"usage: elbowsim {name}" in out
+        args = cli.build_parser(only=name).parse_args([name, "--out", "somewhere", *(
+            ["--model", "m.osim"] if name == "geometry-table" else [])])
+        assert args._run is importlib.import_module(module).run and str(args.out) == "somewhere"
+    with pytest.raises(SystemExit) as err:  # listed but not configured: its options are refused, not ignored
+        cli.build_parser(only="inspect").parse_args(["simulate-demo", "--out", "x"])
+    assert err.value.code == 2
+    capsys.readouterr()
+    with pytest.raises(ValueError, match="already registered"):
+        cli.add_module_subcommand("simulate-demo", "again", "elbowsim.synthetic.demo")
+
+
 def installed_elbowsim() -> str | None:
     script = Path(sys.executable).with_name("elbowsim")
     return str(script) if script.exists() else shutil.which("elbowsim")

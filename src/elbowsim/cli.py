@@ -4,12 +4,16 @@ Add a subcommand with ``add_subcommand(name, help, configure, run)``: ``configur
 subcommand's ``argparse.ArgumentParser`` to declare its options, ``run`` receives the parsed
 namespace and returns the exit status. Registration must happen before ``build_parser()`` runs
 (register at import time in this module, or import the registering module in
-``_register_builtin_subcommands``).
+``_register_builtin_subcommands``). A subcommand defined in a module with heavy imports is registered
+by the module's name instead (``add_module_subcommand``): its ``add_arguments`` and ``run`` are imported
+only when that subcommand is the one run, so ``elbowsim inspect`` or ``elbowsim --help`` does not pay
+for ``simulate-demo``'s SciPy signal import (about 1.2 s of CPU).
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import sys
 from collections.abc import Callable, Sequence
@@ -24,8 +28,18 @@ from elbowsim.io.device import SHIMMER_CLOCK_HZ
 @dataclass(frozen=True)
 class Subcommand:
     help: str
-    configure: Callable[[argparse.ArgumentParser], None]
-    run: Callable[[argparse.Namespace], int]
+    configure: Callable[[argparse.ArgumentParser], None] | None = None
+    run: Callable[[argparse.Namespace], int] | None = None
+    module: str | None = None  # a module with add_arguments and run, imported when the subcommand is configured
+
+    def functions(
+        self,
+    ) -> tuple[Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]:
+        if self.module is None:
+            assert self.configure is not None and self.run is not None
+            return self.configure, self.run
+        module = importlib.import_module(self.module)
+        return module.add_arguments, module.run
 
 
 SUBCOMMANDS: dict[str, Subcommand] = {}
@@ -43,8 +57,17 @@ def add_subcommand(
     SUBCOMMANDS[name] = Subcommand(help=help, configure=configure, run=run)
 
 
-def build_parser() -> argparse.ArgumentParser:
-    """The top-level parser with every registered subcommand."""
+def add_module_subcommand(name: str, help: str, module: str) -> None:
+    """Register ``elbowsim NAME`` whose options and action are ``module``'s ``add_arguments`` and ``run``,
+    imported only when the subcommand is configured."""
+    if name in SUBCOMMANDS:
+        raise ValueError(f"elbowsim subcommand {name!r} is already registered")
+    SUBCOMMANDS[name] = Subcommand(help=help, module=module)
+
+
+def build_parser(only: str | None = None) -> argparse.ArgumentParser:
+    """The top-level parser with every registered subcommand. With ``only``, a subcommand registered by
+    module name is given its options only if it is the one named (the others are listed, unconfigured)."""
     _register_builtin_subcommands()
     parser = argparse.ArgumentParser(
         prog="elbowsim",
@@ -54,15 +77,25 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, command in SUBCOMMANDS.items():
         child = sub.add_parser(name, help=command.help, description=command.help)
-        command.configure(child)
-        child.set_defaults(_run=command.run)
+        if command.module is not None and only is not None and name != only:
+            continue
+        configure, run = command.functions()
+        configure(child)
+        child.set_defaults(_run=run)
     return parser
+
+
+def _command_named(argv: Sequence[str]) -> str:
+    """The subcommand that ``argv`` runs: its first word that is not an option (the top-level options,
+    ``--help`` and ``--version``, take no value); "" if none."""
+    return next((word for word in argv if not word.startswith("-")), "")
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of the ``elbowsim`` console script; returns the exit status."""
-    parser = build_parser()
-    args = parser.parse_args(list(argv) if argv is not None else None)
+    words = list(argv) if argv is not None else sys.argv[1:]
+    parser = build_parser(only=_command_named(words))
+    args = parser.parse_args(words)
     return int(args._run(args))
 
 
@@ -273,13 +306,10 @@ def _register_builtin_subcommands() -> None:
             _run_inspect,
         )
     if "geometry-table" not in SUBCOMMANDS:
-        from elbowsim.model import geometry_export
-
-        add_subcommand(
+        add_module_subcommand(
             "geometry-table",
             "write a geometry table (moment arm and musculotendon length per head and angle) from an OpenSim model",
-            geometry_export.add_arguments,
-            geometry_export.run,
+            "elbowsim.model.geometry_export",
         )
     if "export-osim" not in SUBCOMMANDS:
         add_subcommand(
@@ -289,13 +319,10 @@ def _register_builtin_subcommands() -> None:
             _run_export_osim,
         )
     if "simulate-known-answer" not in SUBCOMMANDS:
-        from elbowsim import known_answer
-
-        add_subcommand(
+        add_module_subcommand(
             "simulate-known-answer",
             "write a SYNTHETIC cohort whose EMG is one Hill-Langmuir criterion's prediction (k, delay, gains)",
-            known_answer.add_arguments,
-            known_answer.run,
+            "elbowsim.known_answer",
         )
     if "check-config" not in SUBCOMMANDS:
         add_subcommand(
@@ -307,13 +334,10 @@ def _register_builtin_subcommands() -> None:
         )
     # elbowsim simulate-demo (defined in elbowsim.synthetic.demo)
     if "simulate-demo" not in SUBCOMMANDS:
-        from elbowsim.synthetic import demo
-
-        add_subcommand(
+        add_module_subcommand(
             "simulate-demo",
             "write the SYNTHETIC demo cohort (Shimmer3 exports + ground truth) from a seed",
-            demo.add_arguments,
-            demo.run,
+            "elbowsim.synthetic.demo",
         )
 
 
