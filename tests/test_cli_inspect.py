@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import json
 import shutil
 import subprocess
@@ -175,7 +176,7 @@ def imported_after(argv: list[str]) -> set[str]:
 
 def test_a_command_imports_only_the_subcommand_it_runs() -> None:
     # The help, the version and the light subcommands import none of the simulators (nor SciPy's signal
-    # module, about 1.5 s of CPU); a subcommand registered by module name imports its module when run.
+    # module, about 1.2 s of CPU); a subcommand registered by module name imports its module when run.
     heavy = {*MODULE_SUBCOMMANDS.values(), "scipy.signal"}
     for argv in (["--version"], ["--help"], ["inspect", "--help"], ["check-config", "--help"]):
         assert not heavy & imported_after(argv), argv
@@ -185,8 +186,6 @@ def test_a_command_imports_only_the_subcommand_it_runs() -> None:
 
 
 def test_a_module_subcommand_has_its_modules_options_and_action(capsys: pytest.CaptureFixture[str]) -> None:
-    import importlib
-
     for name, module in MODULE_SUBCOMMANDS.items():
         for parser in (cli.build_parser(), cli.build_parser(only=name)):  # every one configured; only this one
             with pytest.raises(SystemExit):

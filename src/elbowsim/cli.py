@@ -24,45 +24,40 @@ from typing import Any
 from elbowsim import __version__
 from elbowsim.io.device import SHIMMER_CLOCK_HZ
 
+Configure = Callable[[argparse.ArgumentParser], None]
+Run = Callable[[argparse.Namespace], int]
+
 
 @dataclass(frozen=True)
 class Subcommand:
     help: str
-    configure: Callable[[argparse.ArgumentParser], None] | None = None
-    run: Callable[[argparse.Namespace], int] | None = None
-    module: str | None = None  # a module with add_arguments and run, imported when the subcommand is configured
-
-    def functions(
-        self,
-    ) -> tuple[Callable[[argparse.ArgumentParser], None], Callable[[argparse.Namespace], int]]:
-        if self.module is None:
-            assert self.configure is not None and self.run is not None
-            return self.configure, self.run
-        module = importlib.import_module(self.module)
-        return module.add_arguments, module.run
+    functions: Callable[[], tuple[Configure, Run]]  # its options and action (importing their module, if by name)
+    by_module: bool = False
 
 
 SUBCOMMANDS: dict[str, Subcommand] = {}
 
 
-def add_subcommand(
-    name: str,
-    help: str,
-    configure: Callable[[argparse.ArgumentParser], None],
-    run: Callable[[argparse.Namespace], int],
-) -> None:
-    """Register ``elbowsim NAME``; a name may be registered once."""
+def _register(name: str, command: Subcommand) -> None:
     if name in SUBCOMMANDS:
         raise ValueError(f"elbowsim subcommand {name!r} is already registered")
-    SUBCOMMANDS[name] = Subcommand(help=help, configure=configure, run=run)
+    SUBCOMMANDS[name] = command
+
+
+def add_subcommand(name: str, help: str, configure: Configure, run: Run) -> None:
+    """Register ``elbowsim NAME``; a name may be registered once."""
+    _register(name, Subcommand(help, lambda: (configure, run)))
 
 
 def add_module_subcommand(name: str, help: str, module: str) -> None:
     """Register ``elbowsim NAME`` whose options and action are ``module``'s ``add_arguments`` and ``run``,
     imported only when the subcommand is configured."""
-    if name in SUBCOMMANDS:
-        raise ValueError(f"elbowsim subcommand {name!r} is already registered")
-    SUBCOMMANDS[name] = Subcommand(help=help, module=module)
+
+    def functions() -> tuple[Configure, Run]:
+        loaded = importlib.import_module(module)
+        return loaded.add_arguments, loaded.run
+
+    _register(name, Subcommand(help, functions, by_module=True))
 
 
 def build_parser(only: str | None = None) -> argparse.ArgumentParser:
@@ -77,7 +72,7 @@ def build_parser(only: str | None = None) -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, command in SUBCOMMANDS.items():
         child = sub.add_parser(name, help=command.help, description=command.help)
-        if command.module is not None and only is not None and name != only:
+        if command.by_module and only is not None and name != only:
             continue
         configure, run = command.functions()
         configure(child)
